@@ -1,0 +1,31 @@
+# The two commands of the README. Everything else is CMake (see CMakePresets.json).
+JOBS ?= $(shell nproc)
+
+.PHONY: all deps build demo test test-unit test-sanitize bench clean
+
+all: build
+
+deps:
+	@scripts/install-deps
+
+build: deps
+	@cmake --preset release >/dev/null
+	@cmake --build --preset release -j $(JOBS)
+
+demo: build
+	@build/bin/mineloop run scenarios/default.yaml -o out/default
+	@echo "demo: output written to out/default (open out/default/map.png)"
+
+test: build test-sanitize
+	@ctest --preset release -j $(JOBS)
+
+test-sanitize: deps
+	@cmake --preset sanitize >/dev/null
+	@cmake --build --preset sanitize -j $(JOBS) --target mineloop_tests
+	@ctest --preset sanitize -j $(JOBS)
+
+bench: build
+	@build/bin/mineloop_bench
+
+clean:
+	rm -rf build build-debug build-sanitize out

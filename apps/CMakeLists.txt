@@ -1,0 +1,14 @@
+# The app layer: config parsing, stage orchestration and every file the project writes.
+add_library(mineloop_app
+  scenario.cpp
+  output.cpp
+  plan_json.cpp
+  map_figure.cpp
+  commands.cpp
+)
+target_link_libraries(mineloop_app
+  PUBLIC mineloop_worldgen nlohmann_json::nlohmann_json
+  PRIVATE mineloop_warnings yaml-cpp)
+
+add_executable(mineloop main.cpp)
+target_link_libraries(mineloop PRIVATE mineloop_app mineloop_warnings CLI11::CLI11)

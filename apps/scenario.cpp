@@ -1,0 +1,316 @@
+#include "apps/scenario.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <charconv>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "common/error.hpp"
+
+namespace mineloop::app {
+namespace {
+
+std::string shortest(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+  std::string s(buf, r.ptr);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
+/// A declared key: how to read it from a YAML scalar, write it back, and describe it.
+struct Param {
+  ParamInfo info;
+  std::function<void(Scenario&, const YAML::Node&, const std::string& where)> set;
+  std::function<std::string(const Scenario&)> get;
+};
+
+std::string scalarText(const YAML::Node& n) { return n.IsScalar() ? n.Scalar() : "<not a scalar>"; }
+
+[[noreturn]] void badType(const std::string& key, const YAML::Node& n, const char* expected,
+                          const std::string& where) {
+  throw InputError(where + ": " + key + ": expected " + expected + ", got '" + scalarText(n) + "'");
+}
+
+template <typename Get>
+Param floatParam(std::string key, std::string unit, double lo, double hi, std::string desc, Get ref) {
+  Param p;
+  const std::string range = "[" + shortest(lo) + ", " + shortest(hi) + "]";
+  p.info = {key, "float", unit, shortest(ref(*std::make_unique<Scenario>())), range, desc};
+  p.set = [=](Scenario& s, const YAML::Node& n, const std::string& where) {
+    double v = 0.0;
+    if (!n.IsScalar() || !YAML::convert<double>::decode(n, v) || !std::isfinite(v)) {
+      badType(key, n, "a number", where);
+    }
+    if (v < lo || v > hi) {
+      throw InputError(where + ": " + key + " = " + scalarText(n) + " is out of range " +
+                       range + (unit.empty() ? "" : " " + unit));
+    }
+    ref(s) = v;
+  };
+  p.get = [=](const Scenario& s) { return shortest(ref(const_cast<Scenario&>(s))); };
+  return p;
+}
+
+template <typename T, typename Get>
+Param intParam(std::string key, T lo, T hi, std::string desc, Get ref) {
+  Param p;
+  const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  p.info = {key, "int", "", std::to_string(ref(*std::make_unique<Scenario>())), range, desc};
+  p.set = [=](Scenario& s, const YAML::Node& n, const std::string& where) {
+    long long v = 0;
+    const std::string text = scalarText(n);
+    const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (!n.IsScalar() || r.ec != std::errc() || r.ptr != text.data() + text.size()) {
+      badType(key, n, "an integer", where);
+    }
+    if (v < static_cast<long long>(lo) || v > static_cast<long long>(hi)) {
+      throw InputError(where + ": " + key + " = " + text + " is out of range " + range);
+    }
+    ref(s) = static_cast<T>(v);
+  };
+  p.get = [=](const Scenario& s) { return std::to_string(ref(const_cast<Scenario&>(s))); };
+  return p;
+}
+
+template <typename Get>
+Param boolParam(std::string key, std::string desc, Get ref) {
+  Param p;
+  p.info = {key, "bool", "", ref(*std::make_unique<Scenario>()) ? "true" : "false",
+            "true / false", desc};
+  p.set = [=](Scenario& s, const YAML::Node& n, const std::string& where) {
+    const std::string t = scalarText(n);
+    if (t == "true") {
+      ref(s) = true;
+    } else if (t == "false") {
+      ref(s) = false;
+    } else {
+      badType(key, n, "true or false", where);
+    }
+  };
+  p.get = [=](const Scenario& s) { return ref(const_cast<Scenario&>(s)) ? "true" : "false"; };
+  return p;
+}
+
+template <typename Get>
+Param stringParam(std::string key, std::string desc, Get ref) {
+  Param p;
+  p.info = {key, "string", "", ref(*std::make_unique<Scenario>()), "any text", desc};
+  p.set = [=](Scenario& s, const YAML::Node& n, const std::string& where) {
+    if (!n.IsScalar()) badType(key, n, "a string", where);
+    ref(s) = n.Scalar();
+  };
+  p.get = [=](const Scenario& s) { return ref(const_cast<Scenario&>(s)); };
+  return p;
+}
+
+const std::vector<Param>& params() {
+  using S = Scenario;
+  static const std::vector<Param> table = {
+      stringParam("name", "Scenario name, used in reports", [](S& s) -> auto& { return s.name; }),
+      intParam<std::uint64_t>("seed", 0, std::numeric_limits<std::int64_t>::max(),
+                              "Seed of every random stream of the run",
+                              [](S& s) -> auto& { return s.seed; }),
+      // --- mine layout
+      intParam<int>("mine.rows", 1, 60, "Pillar rows (along y)",
+                    [](S& s) -> auto& { return s.mine.rows; }),
+      intParam<int>("mine.cols", 1, 60, "Pillar columns (along x)",
+                    [](S& s) -> auto& { return s.mine.cols; }),
+      floatParam("mine.pillar_width", "m", 2.0, 80.0, "Pillar size along x",
+                 [](S& s) -> auto& { return s.mine.pillar_width; }),
+      floatParam("mine.pillar_length", "m", 2.0, 80.0, "Pillar size along y",
+                 [](S& s) -> auto& { return s.mine.pillar_length; }),
+      floatParam("mine.entry_width", "m", 1.0, 20.0,
+                 "Corridor width (entries and cross-cuts); must leave the vehicle its passage",
+                 [](S& s) -> auto& { return s.mine.entry_width; }),
+      floatParam("mine.seam_height", "m", 1.0, 6.0, "Mean floor-to-roof height",
+                 [](S& s) -> auto& { return s.mine.seam_height; }),
+      floatParam("mine.crosscut_angle_deg", "deg", 45.0, 135.0,
+                 "Angle between entries (along x) and cross-cuts",
+                 [](S& s) -> auto& { return s.mine.crosscut_angle_deg; }),
+      boolParam("mine.uniform",
+                "No random variation at all: variation, roughness, spalling, floor/roof "
+                "undulation and clutter are set to 0 (stress features stay)",
+                [](S& s) -> auto& { return s.mine.uniform; }),
+      floatParam("mine.variation.size_sigma", "", 0.0, 0.2,
+                 "Relative std. dev. of pillar width and length",
+                 [](S& s) -> auto& { return s.mine.variation.size_sigma; }),
+      floatParam("mine.variation.position_sigma", "m", 0.0, 2.0, "Std. dev. of pillar centre offset",
+                 [](S& s) -> auto& { return s.mine.variation.position_sigma; }),
+      floatParam("mine.variation.rotation_sigma_deg", "deg", 0.0, 10.0, "Std. dev. of pillar rotation",
+                 [](S& s) -> auto& { return s.mine.variation.rotation_sigma_deg; }),
+      floatParam("mine.roughness.amplitude", "m", 0.0, 1.0,
+                 "Rib roughness amplitude (largest scale)",
+                 [](S& s) -> auto& { return s.mine.roughness.amplitude; }),
+      floatParam("mine.roughness.wavelength", "m", 0.2, 50.0, "Largest rib roughness feature",
+                 [](S& s) -> auto& { return s.mine.roughness.wavelength; }),
+      intParam<int>("mine.roughness.octaves", 1, 8, "Rib roughness scales (each halves the last)",
+                    [](S& s) -> auto& { return s.mine.roughness.octaves; }),
+      floatParam("mine.roughness.segment_length", "m", 0.05, 5.0, "Rib outline resolution",
+                 [](S& s) -> auto& { return s.mine.roughness.segment_length; }),
+      floatParam("mine.roughness.corner_spall", "m", 0.0, 5.0,
+                 "Largest chamfer spalled off a pillar corner",
+                 [](S& s) -> auto& { return s.mine.roughness.corner_spall; }),
+      floatParam("mine.floor.amplitude", "m", 0.0, 1.0, "Floor undulation amplitude",
+                 [](S& s) -> auto& { return s.mine.floor.amplitude; }),
+      floatParam("mine.floor.wavelength", "m", 1.0, 200.0, "Largest floor undulation",
+                 [](S& s) -> auto& { return s.mine.floor.wavelength; }),
+      floatParam("mine.roof.amplitude", "m", 0.0, 1.0, "Roof undulation amplitude (seam height varies)",
+                 [](S& s) -> auto& { return s.mine.roof.amplitude; }),
+      floatParam("mine.roof.wavelength", "m", 1.0, 200.0, "Largest roof undulation",
+                 [](S& s) -> auto& { return s.mine.roof.wavelength; }),
+      floatParam("mine.clutter.props_per_100m", "", 0.0, 50.0,
+                 "Timber props along the ribs, per 100 m of rib",
+                 [](S& s) -> auto& { return s.mine.clutter.props_per_100m; }),
+      floatParam("mine.clutter.cribs_per_100m", "", 0.0, 10.0,
+                 "Timber cribs against the ribs, per 100 m of rib",
+                 [](S& s) -> auto& { return s.mine.clutter.cribs_per_100m; }),
+      floatParam("mine.clutter.rubble_per_100m", "", 0.0, 20.0,
+                 "Rubble piles on the floor, per 100 m of corridor",
+                 [](S& s) -> auto& { return s.mine.clutter.rubble_per_100m; }),
+      floatParam("mine.clutter.rib_offset", "m", 0.0, 2.0, "Gap between a rib and a prop or crib",
+                 [](S& s) -> auto& { return s.mine.clutter.rib_offset; }),
+      floatParam("mine.stress.missing_pillar", "", 0.0, 1.0,
+                 "Probability a pillar is absent (a large room)",
+                 [](S& s) -> auto& { return s.mine.stress.missing_pillar; }),
+      floatParam("mine.stress.merged_pillars", "", 0.0, 1.0,
+                 "Probability a pillar is merged with its +x neighbour",
+                 [](S& s) -> auto& { return s.mine.stress.merged_pillars; }),
+      floatParam("mine.stress.sliver_pillar", "", 0.0, 1.0, "Probability a pillar is a thin sliver",
+                 [](S& s) -> auto& { return s.mine.stress.sliver_pillar; }),
+      floatParam("mine.stress.sliver_width", "m", 0.5, 20.0, "Width of a sliver pillar",
+                 [](S& s) -> auto& { return s.mine.stress.sliver_width; }),
+      floatParam("mine.stress.roof_fall", "", 0.0, 1.0,
+                 "Probability a corridor segment is blocked by a roof fall (kept only while "
+                 "the mine stays connected)",
+                 [](S& s) -> auto& { return s.mine.stress.roof_fall; }),
+      floatParam("mine.stress.fall_length", "m", 0.5, 40.0, "Extent of a roof fall along its corridor",
+                 [](S& s) -> auto& { return s.mine.stress.fall_length; }),
+      floatParam("mesh.floor_resolution", "m", 0.2, 10.0,
+                 "Spacing of the floor/roof mesh points that carry the height fields",
+                 [](S& s) -> auto& { return s.mesh.floor_resolution; }),
+      floatParam("vehicle.width", "m", 0.3, 5.0, "Vehicle width (Groundhog: about 1.5 m)",
+                 [](S& s) -> auto& { return s.vehicle.width; }),
+      floatParam("vehicle.clearance", "m", 0.0, 2.0,
+                 "Margin the vehicle keeps from a rib on each side; every passage must be at "
+                 "least width + 2 x clearance",
+                 [](S& s) -> auto& { return s.vehicle.clearance; }),
+  };
+  return table;
+}
+
+const Param* findParam(const std::string& key) {
+  for (const Param& p : params()) {
+    if (p.info.key == key) return &p;
+  }
+  return nullptr;
+}
+
+void applyNode(Scenario& s, const YAML::Node& node, const std::string& prefix,
+               const std::string& source, std::set<std::string>& seen) {
+  for (const auto& kv : node) {
+    const std::string name = kv.first.Scalar();
+    const std::string key = prefix.empty() ? name : prefix + "." + name;
+    if (kv.second.IsMap()) {
+      applyNode(s, kv.second, key, source, seen);
+      continue;
+    }
+    const Param* p = findParam(key);
+    if (p == nullptr) {
+      throw InputError(source + ": unknown key '" + key +
+                       "' (see scenarios/README.md or `mineloop schema`)");
+    }
+    if (!seen.insert(key).second) throw InputError(source + ": key '" + key + "' given twice");
+    p->set(s, kv.second, source);
+  }
+}
+
+}  // namespace
+
+std::vector<ParamInfo> scenarioSchema() {
+  std::vector<ParamInfo> out;
+  for (const Param& p : params()) out.push_back(p.info);
+  return out;
+}
+
+Scenario parseScenario(const std::string& yaml_text, const std::string& source,
+                       const std::vector<std::string>& overrides,
+                       std::optional<std::uint64_t> seed_override) {
+  Scenario s;
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(source + ": malformed YAML: " + e.what());
+  }
+  if (root.IsDefined() && !root.IsNull()) {
+    if (!root.IsMap()) throw InputError(source + ": the scenario must be a YAML mapping");
+    std::set<std::string> seen;
+    try {
+      applyNode(s, root, "", source, seen);
+    } catch (const YAML::Exception& e) {
+      throw InputError(source + ": " + e.what());
+    }
+  }
+  for (const std::string& o : overrides) {
+    const auto eq = o.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      throw InputError("--set " + o + ": expected key.path=value");
+    }
+    const std::string key = o.substr(0, eq);
+    const Param* p = findParam(key);
+    if (p == nullptr) throw InputError("--set: unknown key '" + key + "'");
+    YAML::Node value;
+    try {
+      value = YAML::Load(o.substr(eq + 1));
+    } catch (const YAML::Exception& e) {
+      throw InputError("--set " + o + ": malformed value: " + e.what());
+    }
+    p->set(s, value, "--set");
+  }
+  if (seed_override) s.seed = *seed_override;
+  s.mine.min_passage = s.vehicle.width + 2.0 * s.vehicle.clearance;
+  s.mine = worldgen::applyUniform(s.mine);
+  return s;
+}
+
+std::string resolvedYaml(const Scenario& s) {
+  YAML::Node root;
+  for (const Param& p : params()) {
+    // Insert by path so maps nest in schema order.
+    std::vector<std::string> parts;
+    std::stringstream ss(p.info.key);
+    for (std::string part; std::getline(ss, part, '.');) parts.push_back(part);
+    const std::string text = p.get(s);
+    if (parts.size() == 1) {
+      root[parts[0]] = text;
+    } else if (parts.size() == 2) {
+      root[parts[0]][parts[1]] = text;
+    } else {
+      root[parts[0]][parts[1]][parts[2]] = text;
+    }
+  }
+  YAML::Emitter out;
+  out << root;
+  return std::string("# mineloop resolved scenario: every key, with mine.uniform applied\n") +
+         out.c_str() + "\n";
+}
+
+std::string schemaMarkdown() {
+  std::ostringstream md;
+  md << "| key | type | unit | default | allowed | description |\n";
+  md << "|---|---|---|---|---|---|\n";
+  for (const Param& p : params()) {
+    const ParamInfo& i = p.info;
+    md << "| `" << i.key << "` | " << i.type << " | " << i.unit << " | " << i.default_value
+       << " | " << i.range << " | " << i.description << " |\n";
+  }
+  return md.str();
+}
+
+}  // namespace mineloop::app

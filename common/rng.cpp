@@ -1,0 +1,85 @@
+#include "common/rng.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace mineloop {
+namespace {
+
+std::uint64_t splitmix64(std::uint64_t& x) {
+  std::uint64_t z = (x += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+
+}  // namespace
+
+std::uint64_t hashName(std::string_view name) {
+  std::uint64_t h = 0xCBF29CE484222325ull;
+  for (char c : name) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001B3ull;
+  }
+  return h;
+}
+
+Rng::Rng(std::uint64_t seed, std::string_view stream_name) {
+  std::uint64_t x = seed ^ rotl(hashName(stream_name), 17);
+  for (auto& s : s_) s = splitmix64(x);
+}
+
+Rng::Rng(const std::uint64_t state[4]) {
+  for (int i = 0; i < 4; ++i) s_[i] = state[i];
+}
+
+Rng Rng::fork(std::uint64_t index) const {
+  std::uint64_t x = s_[0] ^ rotl(s_[1], 13) ^ rotl(s_[2], 29) ^ rotl(s_[3], 41);
+  x ^= splitmix64(index);
+  std::uint64_t state[4];
+  for (auto& s : state) s = splitmix64(x);
+  return Rng(state);
+}
+
+std::uint64_t Rng::next() {
+  const std::uint64_t result = rotl(s_[1] * 5, 7) * 9;
+  const std::uint64_t t = s_[1] << 17;
+  s_[2] ^= s_[0];
+  s_[3] ^= s_[1];
+  s_[1] ^= s_[2];
+  s_[0] ^= s_[3];
+  s_[2] ^= t;
+  s_[3] = rotl(s_[3], 45);
+  return result;
+}
+
+double Rng::uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
+
+double Rng::uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
+
+double Rng::normal() {
+  // Box-Muller; one value per call keeps the stream position independent of parity.
+  double u1 = uniform();
+  while (u1 <= 0.0) u1 = uniform();
+  const double u2 = uniform();
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+}
+
+double Rng::normal(double mean, double sigma) { return mean + sigma * normal(); }
+
+bool Rng::bernoulli(double p) { return uniform() < p; }
+
+std::uint64_t Rng::below(std::uint64_t n) {
+  // Lemire's nearly-divisionless method is not needed at our rates; plain rejection.
+  if (n <= 1) return 0;
+  const std::uint64_t limit = ~0ull - (~0ull % n);
+  std::uint64_t x;
+  do {
+    x = next();
+  } while (x >= limit);
+  return x % n;
+}
+
+}  // namespace mineloop

@@ -1,0 +1,36 @@
+#pragma once
+/// Seeded random streams named by stage. Every random draw in mineloop comes from a stream
+/// made as `Rng(seed, "worldgen.pillars")`; sub-streams per element (`fork(i)`) keep results
+/// independent of the order, or the thread, in which elements are processed.
+/// The generator is xoshiro256** seeded through SplitMix64; the distributions are written
+/// here (not std::) so the same seed gives the same numbers on every standard library.
+#include <cstdint>
+#include <string_view>
+
+namespace mineloop {
+
+class Rng {
+ public:
+  /// A stream for one stage of one run.
+  Rng(std::uint64_t seed, std::string_view stream_name);
+
+  /// An independent sub-stream, e.g. one per pillar or per beam.
+  Rng fork(std::uint64_t index) const;
+
+  std::uint64_t next();                      ///< 64 random bits
+  double uniform();                          ///< [0, 1)
+  double uniform(double lo, double hi);      ///< [lo, hi)
+  double normal();                           ///< standard normal (Box-Muller)
+  double normal(double mean, double sigma);
+  bool bernoulli(double p);
+  std::uint64_t below(std::uint64_t n);      ///< uniform integer in [0, n)
+
+ private:
+  explicit Rng(const std::uint64_t state[4]);
+  std::uint64_t s_[4];
+};
+
+/// FNV-1a hash of a name: how stream names become seeds.
+std::uint64_t hashName(std::string_view name);
+
+}  // namespace mineloop

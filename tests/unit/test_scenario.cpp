@@ -1,0 +1,122 @@
+// Scenario parsing: every key declared once, unknown keys / wrong types / out-of-range values
+// refused with the key path named; overrides; the resolved file round-trips.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "apps/scenario.hpp"
+#include "common/error.hpp"
+
+namespace mineloop::app {
+namespace {
+
+std::string errorOf(const std::string& yaml, const std::vector<std::string>& sets = {}) {
+  try {
+    parseScenario(yaml, "test.yaml", sets);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Scenario, DefaultsWhenEmpty) {
+  const Scenario s = parseScenario("", "empty.yaml");
+  EXPECT_EQ(s.mine.rows, 2);
+  EXPECT_EQ(s.mine.cols, 5);
+  EXPECT_DOUBLE_EQ(s.mine.min_passage, s.vehicle.width + 2 * s.vehicle.clearance);
+}
+
+TEST(Scenario, ReadsTheKeysScriptsRelyOn) {
+  const Scenario s = parseScenario(
+      "seed: 9\nmine:\n  rows: 3\n  cols: 4\n  entry_width: 5.5\n  seam_height: 1.8\n"
+      "  uniform: true\n",
+      "x.yaml");
+  EXPECT_EQ(s.seed, 9u);
+  EXPECT_EQ(s.mine.rows, 3);
+  EXPECT_EQ(s.mine.cols, 4);
+  EXPECT_DOUBLE_EQ(s.mine.entry_width, 5.5);
+  EXPECT_DOUBLE_EQ(s.mine.seam_height, 1.8);
+  EXPECT_TRUE(s.mine.uniform);
+  EXPECT_EQ(s.mine.roughness.amplitude, 0.0);  // uniform applied
+  EXPECT_EQ(s.mine.clutter.props_per_100m, 0.0);
+}
+
+TEST(Scenario, UnknownKeyIsNamed) {
+  const std::string e = errorOf("mine:\n  rowz: 3\n");
+  EXPECT_NE(e.find("unknown key 'mine.rowz'"), std::string::npos) << e;
+  EXPECT_NE(e.find("test.yaml"), std::string::npos) << e;
+}
+
+TEST(Scenario, WrongTypeNamesKeyAndValue) {
+  std::string e = errorOf("mine:\n  rows: 2.5\n");
+  EXPECT_NE(e.find("mine.rows"), std::string::npos) << e;
+  EXPECT_NE(e.find("2.5"), std::string::npos) << e;
+  e = errorOf("mine:\n  entry_width: wide\n");
+  EXPECT_NE(e.find("mine.entry_width"), std::string::npos) << e;
+  e = errorOf("mine:\n  uniform: maybe\n");
+  EXPECT_NE(e.find("mine.uniform"), std::string::npos) << e;
+  e = errorOf("mine:\n  rows: [1, 2]\n");
+  EXPECT_NE(e.find("mine.rows"), std::string::npos) << e;
+}
+
+TEST(Scenario, OutOfRangeNamesKeyValueAndRange) {
+  const std::string e = errorOf("mine:\n  rows: 0\n");
+  EXPECT_NE(e.find("mine.rows = 0"), std::string::npos) << e;
+  EXPECT_NE(e.find("[1, 60]"), std::string::npos) << e;
+  const std::string f = errorOf("mine:\n  seam_height: -2\n");
+  EXPECT_NE(f.find("mine.seam_height = -2"), std::string::npos) << f;
+}
+
+TEST(Scenario, MalformedYamlAndNonMappingAreRefused) {
+  EXPECT_NE(errorOf("mine: [unclosed\n").find("malformed YAML"), std::string::npos);
+  EXPECT_NE(errorOf("- 1\n- 2\n").find("mapping"), std::string::npos);
+}
+
+TEST(Scenario, SetOverridesAndSeedOverride) {
+  const Scenario s = parseScenario("mine:\n  rows: 3\n", "x.yaml",
+                                   {"mine.rows=4", "mine.entry_width=7", "vehicle.width=1.2"}, 77);
+  EXPECT_EQ(s.mine.rows, 4);
+  EXPECT_DOUBLE_EQ(s.mine.entry_width, 7.0);
+  EXPECT_EQ(s.seed, 77u);
+  EXPECT_DOUBLE_EQ(s.mine.min_passage, 1.2 + 2 * s.vehicle.clearance);
+  EXPECT_NE(errorOf("", {"mine.nope=1"}).find("mine.nope"), std::string::npos);
+  EXPECT_NE(errorOf("", {"mine.rows"}).find("key.path=value"), std::string::npos);
+  EXPECT_NE(errorOf("", {"mine.rows=100"}).find("out of range"), std::string::npos);
+}
+
+TEST(Scenario, ResolvedYamlRoundTripsAndListsEveryKey) {
+  const Scenario s =
+      parseScenario("seed: 5\nmine:\n  cols: 7\n  variation:\n    position_sigma: 0.25\n", "x.yaml");
+  const std::string yaml = resolvedYaml(s);
+  for (const ParamInfo& p : scenarioSchema()) {
+    const std::string leaf = p.key.substr(p.key.rfind('.') + 1);
+    EXPECT_NE(yaml.find(leaf + ":"), std::string::npos) << p.key;
+  }
+  const Scenario again = parseScenario(yaml, "resolved.yaml");
+  EXPECT_EQ(resolvedYaml(again), yaml);
+  EXPECT_EQ(again.mine.cols, 7);
+  EXPECT_DOUBLE_EQ(again.mine.variation.position_sigma, 0.25);
+}
+
+TEST(Scenario, ReadmeDocumentsEveryKeyOfTheSchema) {
+  std::ifstream in(std::string(MINELOOP_SOURCE_DIR) + "/scenarios/README.md");
+  ASSERT_TRUE(in) << "scenarios/README.md missing";
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_NE(ss.str().find(schemaMarkdown()), std::string::npos)
+      << "scenarios/README.md is out of date: paste `mineloop schema --markdown` into it";
+}
+
+TEST(Scenario, ShippedScenariosParse) {
+  for (const char* name : {"default", "bruceton"}) {
+    std::ifstream in(std::string(MINELOOP_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
+    ASSERT_TRUE(in) << name;
+    std::stringstream ss;
+    ss << in.rdbuf();
+    EXPECT_NO_THROW(parseScenario(ss.str(), name)) << name;
+  }
+}
+
+}  // namespace
+}  // namespace mineloop::app

@@ -1,0 +1,12 @@
+add_library(mineloop_worldgen
+  terrain.cpp
+  plan.cpp
+  plan_ops.cpp      # CGAL polygon set operations (Epeck)
+  gvd.cpp           # CGAL segment Delaunay graph
+  mesh.cpp          # CGAL constrained Delaunay triangulation
+  mesh_check.cpp    # CGAL Polygon_mesh_processing
+  mine.cpp
+)
+target_link_libraries(mineloop_worldgen PUBLIC mineloop_common PRIVATE mineloop_warnings mineloop_cgal)
+# GCC 12 warns inside CGAL's Polygon_2 (a false -Wmaybe-uninitialized after inlining).
+set_source_files_properties(plan_ops.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)

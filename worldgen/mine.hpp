@@ -1,0 +1,43 @@
+#pragma once
+/// A generated mine: plan, truth topology and mesh, from one settings struct and one seed.
+#include <cstdint>
+
+#include "common/geometry.hpp"
+#include "worldgen/gvd.hpp"
+#include "worldgen/mesh.hpp"
+#include "worldgen/mesh_check.hpp"
+#include "worldgen/plan.hpp"
+
+
+namespace mineloop::worldgen {
+
+struct Mine {
+  Plan plan;
+  StressLayout stress;
+  Topology topology;   ///< ground truth: for grading only, never for matching
+  TriMesh mesh;
+  MeshReport mesh_report;
+};
+
+struct GenerateOptions {
+  MeshSettings mesh;
+  GvdSettings gvd;
+  bool check_self_intersections = false;  ///< slow on large meshes
+};
+
+/// Draws the stress layout, builds the plan, its truth topology and its mesh.
+/// Throws InputError on impossible geometry.
+Mine generateMine(const MineSettings& settings, std::uint64_t seed,
+                  const GenerateOptions& options = {});
+
+/// As above with an explicit stress layout (tests, reproduction).
+Mine generateMine(const MineSettings& settings, const StressLayout& stress, std::uint64_t seed,
+                  const GenerateOptions& options = {});
+
+/// The GVD obstacles of a plan: the boundary rib and every pillar (clutter is not topology).
+std::vector<GvdObstacle> gvdObstacles(const Plan& plan);
+
+/// Dead ends of the roof falls, each linked to the junction at the open end of its stub.
+std::vector<DeadEnd> deadEnds(const Plan& plan, const Topology& topology);
+
+}  // namespace mineloop::worldgen

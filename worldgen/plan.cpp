@@ -1,0 +1,707 @@
+#include "worldgen/plan.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <queue>
+#include <sstream>
+#include <stdexcept>
+
+#include "common/error.hpp"
+#include "common/rng.hpp"
+#include "worldgen/plan_ops.hpp"
+
+namespace mineloop::worldgen {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+std::string fmt(double v) {
+  std::ostringstream os;
+  os.precision(3);
+  os << v;
+  return os.str();
+}
+
+std::string cellName(int row, int col) {
+  return "(" + std::to_string(row) + "," + std::to_string(col) + ")";
+}
+
+Eigen::Matrix2d rotation(double angle) {
+  Eigen::Matrix2d r;
+  r << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle);
+  return r;
+}
+
+/// Spalled corners: cut each corner by a chamfer of random size along both edges.
+Polygon2 chamferCorners(const Polygon2& polygon, Rng& rng, double max_cut) {
+  if (max_cut <= 0.0) return polygon;
+  Polygon2 out;
+  const std::size_t n = polygon.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2& prev = polygon[(i + n - 1) % n];
+    const Vec2& p = polygon[i];
+    const Vec2& next = polygon[(i + 1) % n];
+    const double limit = 0.3 * std::min((p - prev).norm(), (next - p).norm());
+    const double cut_a = std::min(limit, rng.uniform(0.15, 1.0) * max_cut);
+    const double cut_b = std::min(limit, rng.uniform(0.15, 1.0) * max_cut);
+    out.push_back(p + (prev - p).normalized() * cut_a);
+    out.push_back(p + (next - p).normalized() * cut_b);
+  }
+  return out;
+}
+
+/// Multi-scale rib roughness: densify each edge and displace the new vertices along the edge
+/// normal by fractal noise of the arclength. Displacement tapers to 0 at the corners, so the
+/// outline stays simple where edges meet.
+Polygon2 roughen(const Polygon2& polygon, std::uint64_t seed, const MineSettings::Roughness& r) {
+  if (r.amplitude <= 0.0) return polygon;  // smooth ribs: no collinear vertices to add
+  const double seg = r.segment_length;
+  Polygon2 out;
+  const std::size_t n = polygon.size();
+  double s0 = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2& a = polygon[i];
+    const Vec2& b = polygon[(i + 1) % n];
+    const double len = (b - a).norm();
+    const Vec2 dir = (b - a) / len;
+    const Vec2 normal(dir.y(), -dir.x());
+    const int pieces = std::max(1, static_cast<int>(std::ceil(len / seg)));
+    const double taper = std::min(1.0, 0.5 * len);
+    out.push_back(a);
+    for (int k = 1; k < pieces; ++k) {
+      const double t = len * k / pieces;
+      const double edge_dist = std::min(t, len - t);
+      const double w = std::clamp(edge_dist / taper, 0.0, 1.0);
+      const double fade = w * w * (3.0 - 2.0 * w);
+      const double d = r.amplitude > 0.0
+                           ? r.amplitude * fade * fractalNoise1(seed, s0 + t, r.wavelength, r.octaves)
+                           : 0.0;
+      out.push_back(a + dir * t + normal * d);
+    }
+    s0 += len;
+  }
+  return out;
+}
+
+struct Box {
+  Vec2 lo, hi;
+  bool near(const Vec2& p, double margin) const {
+    return p.x() >= lo.x() - margin && p.y() >= lo.y() - margin && p.x() <= hi.x() + margin &&
+           p.y() <= hi.y() + margin;
+  }
+  bool near(const Box& o, double margin) const {
+    return o.lo.x() <= hi.x() + margin && o.hi.x() >= lo.x() - margin &&
+           o.lo.y() <= hi.y() + margin && o.hi.y() >= lo.y() - margin;
+  }
+};
+
+Box boxOf(const Polygon2& polygon) {
+  Box b{polygon.front(), polygon.front()};
+  for (const Vec2& p : polygon) {
+    b.lo = b.lo.cwiseMin(p);
+    b.hi = b.hi.cwiseMax(p);
+  }
+  return b;
+}
+
+double segmentDistance(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
+  // Segments in the plan never cross (checked by the polygon operations), so the distance is
+  // attained at an endpoint.
+  return std::min({distanceToSegment(a, c, d), distanceToSegment(b, c, d),
+                   distanceToSegment(c, a, b), distanceToSegment(d, a, b)});
+}
+
+double outlineDistance(const Polygon2& p, const Polygon2& q) {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (std::size_t j = 0; j < q.size(); ++j) {
+      best = std::min(best, segmentDistance(p[i], p[(i + 1) % p.size()], q[j],
+                                            q[(j + 1) % q.size()]));
+    }
+  }
+  return best;
+}
+
+/// Grid connectivity of the corridor network, used to refuse stress layouts that cut the mine
+/// in two before any geometry is built. Nodes are grid crossings (rows+1) x (cols+1).
+class CrossingGraph {
+ public:
+  CrossingGraph(int rows, int cols) : rows_(rows), cols_(cols) {}
+  int node(int i, int j) const { return i * (cols_ + 1) + j; }
+  int nodes() const { return (rows_ + 1) * (cols_ + 1); }
+
+  /// The two crossings a corridor segment joins.
+  std::pair<int, int> ends(const CorridorSegment& s) const {
+    if (s.axis == CorridorSegment::Axis::kAlongY) {
+      return {node(s.row, s.col + 1), node(s.row + 1, s.col + 1)};
+    }
+    return {node(s.row + 1, s.col), node(s.row + 1, s.col + 1)};
+  }
+
+  bool connected(const std::vector<std::pair<int, int>>& edges) const {
+    std::vector<std::vector<int>> adj(nodes());
+    for (auto [a, b] : edges) {
+      adj[a].push_back(b);
+      adj[b].push_back(a);
+    }
+    std::vector<bool> seen(nodes(), false);
+    std::queue<int> q;
+    q.push(0);
+    seen[0] = true;
+    int count = 1;
+    while (!q.empty()) {
+      const int u = q.front();
+      q.pop();
+      for (int v : adj[u]) {
+        if (!seen[v]) {
+          seen[v] = true;
+          ++count;
+          q.push(v);
+        }
+      }
+    }
+    return count == nodes();
+  }
+
+ private:
+  int rows_, cols_;
+};
+
+std::vector<CorridorSegment> allSegments(int rows, int cols) {
+  std::vector<CorridorSegment> out;
+  for (int i = 0; i < rows; ++i) {
+    for (int j = -1; j < cols; ++j) out.push_back({CorridorSegment::Axis::kAlongY, i, j});
+  }
+  for (int i = -1; i < rows; ++i) {
+    for (int j = 0; j < cols; ++j) out.push_back({CorridorSegment::Axis::kAlongX, i, j});
+  }
+  return out;
+}
+
+bool hasCell(const std::vector<std::pair<int, int>>& cells, int r, int c) {
+  return std::find(cells.begin(), cells.end(), std::make_pair(r, c)) != cells.end();
+}
+
+/// Cells on either side of a corridor segment (off-grid cells mean the boundary).
+std::pair<std::pair<int, int>, std::pair<int, int>> sides(const CorridorSegment& s) {
+  if (s.axis == CorridorSegment::Axis::kAlongY) return {{s.row, s.col}, {s.row, s.col + 1}};
+  return {{s.row, s.col}, {s.row + 1, s.col}};
+}
+
+}  // namespace
+
+const char* toString(ObstacleKind kind) {
+  switch (kind) {
+    case ObstacleKind::kBoundary: return "boundary";
+    case ObstacleKind::kPillar: return "pillar";
+    case ObstacleKind::kSliver: return "sliver";
+    case ObstacleKind::kMerged: return "merged";
+  }
+  return "?";
+}
+
+const char* toString(ClutterKind kind) {
+  switch (kind) {
+    case ClutterKind::kProp: return "prop";
+    case ClutterKind::kCrib: return "crib";
+    case ClutterKind::kRubble: return "rubble";
+    case ClutterKind::kFallDebris: return "fall_debris";
+  }
+  return "?";
+}
+
+MineSettings applyUniform(MineSettings s) {
+  if (!s.uniform) return s;
+  s.variation = {0.0, 0.0, 0.0};
+  s.roughness.amplitude = 0.0;
+  s.roughness.corner_spall = 0.0;
+  s.floor.amplitude = 0.0;
+  s.roof.amplitude = 0.0;
+  s.clutter.props_per_100m = 0.0;
+  s.clutter.cribs_per_100m = 0.0;
+  s.clutter.rubble_per_100m = 0.0;
+  return s;
+}
+
+namespace {
+double sinCrosscut(const MineSettings& s) { return std::sin(s.crosscut_angle_deg * kDeg); }
+double crosscutGap(const MineSettings& s) { return s.entry_width / sinCrosscut(s); }
+double cellX(const MineSettings& s, int col) {
+  return crosscutGap(s) + 0.5 * s.pillar_width + col * (s.pillar_width + crosscutGap(s));
+}
+double cellY(const MineSettings& s, int row) {
+  return s.entry_width + 0.5 * s.pillar_length + row * (s.pillar_length + s.entry_width);
+}
+}  // namespace
+
+Vec2 Plan::cellCenter(int row, int col) const {
+  return shear * Vec2(cellX(settings, col), cellY(settings, row));
+}
+
+Vec2 Plan::crossingCenter(int row, int col) const {
+  const MineSettings& s = settings;
+  return shear * Vec2(0.5 * crosscutGap(s) + col * (s.pillar_width + crosscutGap(s)),
+                      0.5 * s.entry_width + row * (s.pillar_length + s.entry_width));
+}
+
+StressLayout drawStressLayout(const MineSettings& s, std::uint64_t seed) {
+  StressLayout out;
+  Rng rng(seed, "worldgen.stress");
+  Rng cells = rng.fork(0), merges = rng.fork(1), falls = rng.fork(2);
+  for (int i = 0; i < s.rows; ++i) {
+    for (int j = 0; j < s.cols; ++j) {
+      const bool missing = cells.bernoulli(s.stress.missing_pillar);
+      const bool sliver = cells.bernoulli(s.stress.sliver_pillar);
+      if (missing) {
+        out.missing.emplace_back(i, j);
+      } else if (sliver) {
+        out.slivers.emplace_back(i, j);
+      }
+    }
+  }
+  auto usable = [&](int i, int j) {
+    return !hasCell(out.missing, i, j) && !hasCell(out.slivers, i, j);
+  };
+  for (int i = 0; i < s.rows; ++i) {
+    for (int j = 0; j + 1 < s.cols; ++j) {
+      const bool draw = merges.bernoulli(s.stress.merged_pillars);
+      const bool taken = hasCell(out.merged, i, j) || hasCell(out.merged, i, j - 1);
+      if (draw && !taken && usable(i, j) && usable(i, j + 1)) out.merged.emplace_back(i, j);
+    }
+  }
+  // Roof falls, accepted one at a time while the corridor network stays connected.
+  const CrossingGraph graph(s.rows, s.cols);
+  auto openEdges = [&](const std::vector<CorridorSegment>& blocked) {
+    std::vector<std::pair<int, int>> edges;
+    for (const CorridorSegment& seg : allSegments(s.rows, s.cols)) {
+      bool closed = false;
+      for (const CorridorSegment& b : blocked) {
+        closed |= b.axis == seg.axis && b.row == seg.row && b.col == seg.col;
+      }
+      for (auto [mi, mj] : out.merged) {
+        closed |= seg.axis == CorridorSegment::Axis::kAlongY && seg.row == mi && seg.col == mj;
+      }
+      if (!closed) edges.push_back(graph.ends(seg));
+    }
+    for (auto [mi, mj] : out.missing) {  // a missing pillar joins its four crossings
+      edges.emplace_back(graph.node(mi, mj), graph.node(mi + 1, mj + 1));
+      edges.emplace_back(graph.node(mi + 1, mj), graph.node(mi, mj + 1));
+    }
+    return edges;
+  };
+  for (const CorridorSegment& seg : allSegments(s.rows, s.cols)) {
+    if (!falls.bernoulli(s.stress.roof_fall)) continue;
+    const auto [a, b] = sides(seg);
+    if (hasCell(out.missing, a.first, a.second) || hasCell(out.missing, b.first, b.second)) {
+      continue;  // rubble would reach into the room
+    }
+    if (seg.axis == CorridorSegment::Axis::kAlongY && hasCell(out.merged, seg.row, seg.col)) {
+      continue;  // already solid
+    }
+    std::vector<CorridorSegment> trial = out.falls;
+    trial.push_back(seg);
+    if (graph.connected(openEdges(trial))) out.falls = std::move(trial);
+  }
+  return out;
+}
+
+FreeSpace freeSpace(const Plan& plan) {
+  FreeSpace fs;
+  fs.outer = plan.boundary.outline;
+  for (const Obstacle& o : plan.pillars) {
+    fs.holes.push_back(o.outline);
+    fs.hole_is_clutter.push_back(false);
+  }
+  for (const ClutterItem& c : plan.clutter) {
+    if (c.footprint.empty()) continue;
+    fs.holes.push_back(c.footprint);
+    fs.hole_is_clutter.push_back(true);
+  }
+  return fs;
+}
+
+namespace {
+
+void validateNominal(const MineSettings& s) {
+  auto fail = [](const std::string& msg) { throw InputError(msg); };
+  if (s.entry_width < s.min_passage) {
+    fail("mine.entry_width = " + fmt(s.entry_width) + " m is narrower than the vehicle needs (" +
+         fmt(s.min_passage) + " m = vehicle.width + 2 x vehicle.clearance)");
+  }
+  if (s.stress.sliver_pillar > 0.0 && s.stress.sliver_width >= s.pillar_width) {
+    fail("mine.stress.sliver_width = " + fmt(s.stress.sliver_width) +
+         " m is not thinner than mine.pillar_width = " + fmt(s.pillar_width) + " m");
+  }
+  if (s.stress.roof_fall > 0.0 &&
+      s.stress.fall_length >= 0.8 * std::min(s.pillar_width, s.pillar_length)) {
+    fail("mine.stress.fall_length = " + fmt(s.stress.fall_length) +
+         " m must be shorter than 0.8 x the smaller pillar side (" +
+         fmt(0.8 * std::min(s.pillar_width, s.pillar_length)) + " m)");
+  }
+  if (s.roughness.amplitude > 0.0 && s.roughness.amplitude > 0.1 * s.entry_width) {
+    fail("mine.roughness.amplitude = " + fmt(s.roughness.amplitude) +
+         " m is more than a tenth of mine.entry_width");
+  }
+}
+
+struct PillarDraft {
+  int row, col;
+  Polygon2 polygon;  ///< coarse, after variation and spalling
+};
+
+}  // namespace
+
+Plan generatePlan(const MineSettings& settings_in, const StressLayout& stress, std::uint64_t seed) {
+  const MineSettings s = applyUniform(settings_in);
+  validateNominal(s);
+
+  Plan plan;
+  plan.settings = s;
+  const double angle = s.crosscut_angle_deg * kDeg;
+  // cot(90 deg) is 6e-17 in floating point: keep a right-angled grid exactly axis-aligned.
+  const double cot = s.crosscut_angle_deg == 90.0 ? 0.0 : std::cos(angle) / std::sin(angle);
+  plan.shear << 1.0, cot, 0.0, 1.0;
+  const double gap_x = crosscutGap(s);
+  const double width = s.cols * s.pillar_width + (s.cols + 1) * gap_x;      // grid frame [m]
+  const double height = s.rows * s.pillar_length + (s.rows + 1) * s.entry_width;
+
+  // --- pillars: size, position and rotation variation, spalled corners ---------------------
+  Rng pillar_rng(seed, "worldgen.pillars");
+  std::vector<PillarDraft> drafts;
+  for (int i = 0; i < s.rows; ++i) {
+    for (int j = 0; j < s.cols; ++j) {
+      Rng r = pillar_rng.fork(static_cast<std::uint64_t>(i * s.cols + j));
+      if (hasCell(stress.missing, i, j)) continue;
+      double w = s.pillar_width * std::max(0.5, 1.0 + r.normal(0.0, s.variation.size_sigma));
+      const double l =
+          s.pillar_length * std::max(0.5, 1.0 + r.normal(0.0, s.variation.size_sigma));
+      if (hasCell(stress.slivers, i, j)) w = s.stress.sliver_width;
+      const Vec2 offset(r.normal(0.0, s.variation.position_sigma),
+                        r.normal(0.0, s.variation.position_sigma));
+      const Eigen::Matrix2d rot = rotation(r.normal(0.0, s.variation.rotation_sigma_deg) * kDeg);
+      const Vec2 center = plan.cellCenter(i, j) + offset;
+      Polygon2 poly;
+      for (const Vec2& corner : {Vec2(-w / 2, -l / 2), Vec2(w / 2, -l / 2), Vec2(w / 2, l / 2),
+                                 Vec2(-w / 2, l / 2)}) {
+        poly.push_back(center + rot * (plan.shear * corner));
+      }
+      const double spall = std::min(s.roughness.corner_spall, 0.25 * w);
+      drafts.push_back({i, j, chamferCorners(poly, r, spall)});
+    }
+  }
+
+  Polygon2 container;
+  for (const Vec2& c : {Vec2(0, 0), Vec2(width, 0), Vec2(width, height), Vec2(0, height)}) {
+    container.push_back(plan.shear * c);
+  }
+
+  // --- impossible geometry: pillars into the boundary, into each other ---------------------
+  for (const PillarDraft& d : drafts) {
+    for (const Vec2& p : d.polygon) {
+      if (!contains(container, p)) {
+        throw InputError("pillar " + cellName(d.row, d.col) +
+                         " overlaps the boundary rib (mine.variation too large for "
+                         "mine.entry_width = " + fmt(s.entry_width) + " m)");
+      }
+    }
+    const double to_rib = outlineDistance(d.polygon, container);
+    if (to_rib < s.min_passage) {
+      throw InputError("pillar " + cellName(d.row, d.col) + " leaves only " + fmt(to_rib) +
+                       " m to the boundary rib; the vehicle needs " + fmt(s.min_passage) + " m");
+    }
+  }
+  for (std::size_t a = 0; a < drafts.size(); ++a) {
+    for (std::size_t b = a + 1; b < drafts.size(); ++b) {
+      const PillarDraft &pa = drafts[a], &pb = drafts[b];
+      if (std::abs(pa.row - pb.row) > 1 || std::abs(pa.col - pb.col) > 1) continue;
+      if (interiorsOverlap(pa.polygon, pb.polygon)) {
+        throw InputError("pillars " + cellName(pa.row, pa.col) + " and " +
+                         cellName(pb.row, pb.col) + " overlap");
+      }
+    }
+  }
+
+  // --- stress solids: merge bridges and roof falls -----------------------------------------
+  std::vector<Polygon2> solids;
+  for (const PillarDraft& d : drafts) solids.push_back(d.polygon);
+  auto draftAt = [&](int i, int j) -> const PillarDraft* {
+    for (const PillarDraft& d : drafts) {
+      if (d.row == i && d.col == j) return &d;
+    }
+    return nullptr;
+  };
+  for (auto [i, j] : stress.merged) {
+    const PillarDraft *a = draftAt(i, j), *b = draftAt(i, j + 1);
+    if (a == nullptr || b == nullptr) {
+      throw InputError("merged pillars " + cellName(i, j) + "+" + cellName(i, j + 1) +
+                       " name a missing or off-grid pillar");
+    }
+    // The bridge spans the corridor between the facing sides, inset from the ends so the
+    // merged block keeps the spalled outline.
+    Polygon2 bridge;
+    const double y0 = cellY(s, i) - 0.4 * s.pillar_length, y1 = cellY(s, i) + 0.4 * s.pillar_length;
+    for (const Vec2& c : {Vec2(cellX(s, j), y0), Vec2(cellX(s, j + 1), y0),
+                          Vec2(cellX(s, j + 1), y1), Vec2(cellX(s, j), y1)}) {
+      bridge.push_back(plan.shear * c);
+    }
+    solids.push_back(bridge);
+  }
+  for (const CorridorSegment& seg : stress.falls) {
+    const double half = 0.5 * s.stress.fall_length;
+    RoofFall fall;
+    fall.segment = seg;
+    std::vector<Vec2> grid_poly;
+    if (seg.axis == CorridorSegment::Axis::kAlongY) {
+      if (seg.row < 0 || seg.row >= s.rows || seg.col < -1 || seg.col >= s.cols) {
+        throw InputError("roof fall names an off-grid corridor segment");
+      }
+      const double x0 = seg.col >= 0 ? cellX(s, seg.col) : -5.0;
+      const double x1 = seg.col + 1 < s.cols ? cellX(s, seg.col + 1) : width + 5.0;
+      const double yc = cellY(s, seg.row);
+      grid_poly = {{x0, yc - half}, {x1, yc - half}, {x1, yc + half}, {x0, yc + half}};
+      const double xm = (seg.col >= 0 ? cellX(s, seg.col) + 0.5 * s.pillar_width : 0.0) + 0.5 * gap_x;
+      fall.faces = {plan.shear * Vec2(xm, yc - half), plan.shear * Vec2(xm, yc + half)};
+      fall.face_dirs = {(plan.shear * Vec2(0, -1)).normalized(), (plan.shear * Vec2(0, 1)).normalized()};
+    } else {
+      if (seg.row < -1 || seg.row >= s.rows || seg.col < 0 || seg.col >= s.cols) {
+        throw InputError("roof fall names an off-grid corridor segment");
+      }
+      const double y0 = seg.row >= 0 ? cellY(s, seg.row) : -5.0;
+      const double y1 = seg.row + 1 < s.rows ? cellY(s, seg.row + 1) : height + 5.0;
+      const double xc = cellX(s, seg.col);
+      grid_poly = {{xc - half, y0}, {xc + half, y0}, {xc + half, y1}, {xc - half, y1}};
+      const double ym =
+          (seg.row >= 0 ? cellY(s, seg.row) + 0.5 * s.pillar_length : 0.0) + 0.5 * s.entry_width;
+      fall.faces = {plan.shear * Vec2(xc - half, ym), plan.shear * Vec2(xc + half, ym)};
+      fall.face_dirs = {(plan.shear * Vec2(-1, 0)).normalized(), (plan.shear * Vec2(1, 0)).normalized()};
+    }
+    for (const Vec2& p : grid_poly) fall.footprint.push_back(plan.shear * p);
+    solids.push_back(fall.footprint);
+    plan.falls.push_back(std::move(fall));
+  }
+
+  // --- free space by polygon set operations: the obstacles are its rings --------------------
+  const std::vector<FreeComponent> components = subtractSolids(container, solids);
+  if (components.size() != 1) {
+    throw InputError("the mine is not connected: the free space falls into " +
+                     std::to_string(components.size()) +
+                     " pieces (too many mine.stress.roof_fall or merged pillars)");
+  }
+  const FreeComponent& free = components.front();
+  plan.boundary.id = 0;
+  plan.boundary.kind = ObstacleKind::kBoundary;
+  plan.boundary.outline = free.outer;
+  std::vector<Obstacle> holes;
+  for (const Polygon2& h : free.holes) {
+    Obstacle o;
+    o.outline = h;
+    holes.push_back(std::move(o));
+  }
+  for (const PillarDraft& d : drafts) {
+    const Vec2 center = plan.cellCenter(d.row, d.col);
+    bool placed = false;
+    for (Obstacle& o : holes) {
+      if (contains(o.outline, center)) {
+        o.cells.emplace_back(d.row, d.col);
+        placed = true;
+        break;
+      }
+    }
+    if (!placed) plan.boundary.cells.emplace_back(d.row, d.col);  // joined to the rib by a fall
+  }
+  std::erase_if(holes, [](const Obstacle& o) { return o.cells.empty(); });
+  std::sort(holes.begin(), holes.end(),
+            [](const Obstacle& a, const Obstacle& b) { return a.cells.front() < b.cells.front(); });
+  for (std::size_t k = 0; k < holes.size(); ++k) {
+    Obstacle& o = holes[k];
+    o.id = static_cast<int>(k) + 1;
+    if (o.cells.size() > 1) {
+      o.kind = ObstacleKind::kMerged;
+    } else if (hasCell(stress.slivers, o.cells[0].first, o.cells[0].second)) {
+      o.kind = ObstacleKind::kSliver;
+    } else {
+      o.kind = ObstacleKind::kPillar;
+    }
+  }
+  plan.pillars = std::move(holes);
+
+  // --- passages between distinct obstacles, allowing for the roughness to come -------------
+  {
+    std::vector<const Obstacle*> all{&plan.boundary};
+    for (const Obstacle& o : plan.pillars) all.push_back(&o);
+    std::vector<Box> boxes;
+    for (const Obstacle* o : all) boxes.push_back(boxOf(o->outline));
+    const double need = s.min_passage + 2.0 * s.roughness.amplitude;
+    for (std::size_t a = 0; a < all.size(); ++a) {
+      for (std::size_t b = a + 1; b < all.size(); ++b) {
+        if (a != 0 && !boxes[a].near(boxes[b], need)) continue;
+        const double gap = outlineDistance(all[a]->outline, all[b]->outline);
+        if (gap < need) {
+          throw InputError("obstacles " + std::to_string(all[a]->id) + " and " +
+                           std::to_string(all[b]->id) + " leave a passage of " + fmt(gap) +
+                           " m; the vehicle needs " + fmt(s.min_passage) +
+                           " m plus twice mine.roughness.amplitude");
+        }
+      }
+    }
+  }
+
+  // --- multi-scale rib roughness -------------------------------------------------------------
+  Rng rib_rng(seed, "worldgen.ribs");
+  plan.boundary.outline = roughen(plan.boundary.outline, rib_rng.fork(0).next(), s.roughness);
+  for (Obstacle& o : plan.pillars) {
+    o.outline = roughen(o.outline, rib_rng.fork(static_cast<std::uint64_t>(o.id)).next(),
+                        s.roughness);
+  }
+
+  // --- clutter -------------------------------------------------------------------------------
+  std::vector<const Obstacle*> obstacles{&plan.boundary};
+  for (const Obstacle& o : plan.pillars) obstacles.push_back(&o);
+  std::vector<Box> boxes;
+  for (const Obstacle* o : obstacles) boxes.push_back(boxOf(o->outline));
+  auto clearance = [&](const Vec2& p, int skip_id, double limit) {
+    double best = limit;
+    for (std::size_t k = 0; k < obstacles.size(); ++k) {
+      if (obstacles[k]->id == skip_id) continue;
+      if (k != 0 && !boxes[k].near(p, best)) continue;
+      best = std::min(best, distanceToOutline(p, obstacles[k]->outline));
+    }
+    return best;
+  };
+  auto inFree = [&](const Vec2& p) {
+    if (!contains(plan.boundary.outline, p)) return false;
+    for (std::size_t k = 1; k < obstacles.size(); ++k) {
+      if (boxes[k].near(p, 0.0) && contains(obstacles[k]->outline, p)) return false;
+    }
+    return true;
+  };
+
+  std::vector<double> perimeters;
+  double total_rib = 0.0;
+  for (const Obstacle* o : obstacles) {
+    double len = 0.0;
+    for (std::size_t k = 0; k < o->outline.size(); ++k) {
+      len += (o->outline[(k + 1) % o->outline.size()] - o->outline[k]).norm();
+    }
+    perimeters.push_back(len);
+    total_rib += len;
+  }
+
+  Rng clutter_rng(seed, "worldgen.clutter");
+  auto placeAlongRib = [&](ClutterKind kind, int count, Rng rng) {
+    int placed = 0;
+    for (int attempt = 0; attempt < 8 * count && placed < count; ++attempt) {
+      // Pick a rib point uniformly by length.
+      double u = rng.uniform(0.0, total_rib);
+      std::size_t k = 0;
+      while (k + 1 < obstacles.size() && u > perimeters[k]) u -= perimeters[k++];
+      const Polygon2& ring = obstacles[k]->outline;
+      std::size_t e = 0;
+      Vec2 a, b;
+      for (;; e = (e + 1) % ring.size()) {
+        a = ring[e];
+        b = ring[(e + 1) % ring.size()];
+        const double len = (b - a).norm();
+        if (u <= len || e + 1 == ring.size()) break;
+        u -= len;
+      }
+      const Vec2 dir = (b - a).normalized();
+      // Free space is left of the boundary's ring and right of a pillar's.
+      const Vec2 into_free = k == 0 ? Vec2(-dir.y(), dir.x()) : Vec2(dir.y(), -dir.x());
+      const Vec2 rib_point = a + dir * std::min(u, (b - a).norm());
+      ClutterItem item;
+      item.kind = kind;
+      Polygon2 shape;
+      if (kind == ClutterKind::kProp) {
+        item.radius = rng.uniform(0.09, 0.15);
+        for (int v = 0; v < 8; ++v) {
+          const double t = v * std::numbers::pi / 4.0;
+          shape.emplace_back(item.radius * std::cos(t), item.radius * std::sin(t));
+        }
+      } else {
+        const double half = 0.5 * rng.uniform(1.0, 1.6);
+        item.radius = half * std::sqrt(2.0);
+        shape = {{-half, -half}, {half, -half}, {half, half}, {-half, half}};
+      }
+      item.center = rib_point + into_free * (s.clutter.rib_offset + item.radius);
+      const double host_gap = clearance(item.center, -1, 1e9);
+      const double other_gap = clearance(item.center, obstacles[k]->id, 1e9);
+      if (!inFree(item.center) || host_gap < item.radius + 0.05 ||
+          other_gap < item.radius + s.min_passage) {
+        continue;
+      }
+      bool crowded = false;
+      for (const ClutterItem& c : plan.clutter) {
+        crowded |= (c.center - item.center).norm() < c.radius + item.radius + s.min_passage;
+      }
+      if (crowded) continue;
+      Eigen::Matrix2d frame;
+      frame << dir.x(), into_free.x(), dir.y(), into_free.y();
+      for (const Vec2& v : shape) item.footprint.push_back(item.center + frame * v);
+      if (signedArea(item.footprint) < 0.0) std::reverse(item.footprint.begin(), item.footprint.end());
+      plan.clutter.push_back(std::move(item));
+      ++placed;
+    }
+  };
+  placeAlongRib(ClutterKind::kProp,
+                static_cast<int>(std::lround(s.clutter.props_per_100m * total_rib / 100.0)),
+                clutter_rng.fork(0));
+  placeAlongRib(ClutterKind::kCrib,
+                static_cast<int>(std::lround(s.clutter.cribs_per_100m * total_rib / 100.0)),
+                clutter_rng.fork(1));
+
+  // Rubble piles on the floor, and debris in front of each roof fall.
+  std::vector<Mound> mounds;
+  {
+    Rng rng = clutter_rng.fork(2);
+    double free_area = signedArea(plan.boundary.outline);
+    for (const Obstacle& o : plan.pillars) free_area -= signedArea(o.outline);
+    const double corridor_length = free_area / s.entry_width;
+    const int count = static_cast<int>(std::lround(s.clutter.rubble_per_100m * corridor_length / 100.0));
+    const Box box = boxOf(plan.boundary.outline);
+    int placed = 0;
+    for (int attempt = 0; attempt < 50 * count && placed < count; ++attempt) {
+      const Vec2 p(rng.uniform(box.lo.x(), box.hi.x()), rng.uniform(box.lo.y(), box.hi.y()));
+      const double radius = rng.uniform(0.5, 1.4);
+      const double mound_height = rng.uniform(0.12, 0.4);
+      if (!inFree(p) || clearance(p, -1, 1e9) < 0.3) continue;
+      mounds.push_back({p, radius, mound_height});
+      plan.clutter.push_back({ClutterKind::kRubble, p, {}, radius, mound_height});
+      ++placed;
+    }
+  }
+  {
+    Rng rng = clutter_rng.fork(3);
+    for (const RoofFall& fall : plan.falls) {
+      for (std::size_t f = 0; f < fall.faces.size(); ++f) {
+        const Vec2 dir = fall.face_dirs[f];
+        const Vec2 lateral(-dir.y(), dir.x());
+        const int pieces = 1 + static_cast<int>(rng.below(3));
+        for (int k = 0; k < pieces; ++k) {
+          const Vec2 p = fall.faces[f] + dir * rng.uniform(0.3, 1.8) +
+                         lateral * rng.uniform(-0.3, 0.3) * s.entry_width;
+          const double radius = rng.uniform(0.6, 1.3);
+          const double mound_height = rng.uniform(0.2, 0.5);
+          if (!inFree(p)) continue;
+          mounds.push_back({p, radius, mound_height});
+          plan.clutter.push_back({ClutterKind::kFallDebris, p, {}, radius, mound_height});
+        }
+      }
+    }
+  }
+
+  plan.terrain = Terrain(Rng(seed, "worldgen.terrain").next(), s.seam_height, s.floor, s.roof,
+                         std::move(mounds));
+
+  // The roughened outlines must still be simple polygons.
+  if (!isSimple(plan.boundary.outline)) throw std::logic_error("boundary rib self-intersects");
+  for (const Obstacle& o : plan.pillars) {
+    if (!isSimple(o.outline)) {
+      throw std::logic_error("rib of obstacle " + std::to_string(o.id) + " self-intersects");
+    }
+  }
+  return plan;
+}
+
+}  // namespace mineloop::worldgen
