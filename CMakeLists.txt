@@ -42,6 +42,11 @@ add_link_options(-Wl,--as-needed)
 # Warnings on every target of ours; never -march=native (PCL is built without it, trap 3).
 add_library(mineloop_warnings INTERFACE)
 target_compile_options(mineloop_warnings INTERFACE -Wall -Wextra -Wpedantic)
+# GCC 12 reports a false -Wrestrict inside std::string for `"literal" + std::string(...)` at -O2
+# (GCC bug 105329); it says nothing about our code.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(mineloop_warnings INTERFACE -Wno-restrict)
+endif()
 
 # CGAL's headers are heavy: only the .cpp files that need them link this.
 add_library(mineloop_cgal INTERFACE)
@@ -51,6 +56,7 @@ target_compile_definitions(mineloop_cgal INTERFACE CGAL_DISABLE_ROUNDING_MATH_CH
 
 add_subdirectory(common)
 add_subdirectory(worldgen)
+add_subdirectory(sensors)
 add_subdirectory(apps)
 
 if(MINELOOP_BUILD_TESTS)

@@ -7,7 +7,7 @@ add_library(mineloop_app
   commands.cpp
 )
 target_link_libraries(mineloop_app
-  PUBLIC mineloop_worldgen nlohmann_json::nlohmann_json
+  PUBLIC mineloop_worldgen mineloop_sensors nlohmann_json::nlohmann_json
   PRIVATE mineloop_warnings yaml-cpp)
 
 add_executable(mineloop main.cpp)

@@ -1,11 +1,15 @@
 #include "apps/commands.hpp"
 
 #include <chrono>
+#include <cmath>
+#include <sstream>
 
 #include "apps/map_figure.hpp"
 #include "apps/plan_json.hpp"
 #include "common/error.hpp"
+#include "common/pcd.hpp"
 #include "common/ply.hpp"
+#include "sensors/raycast_scene.hpp"
 
 namespace mineloop::app {
 namespace {
@@ -30,6 +34,12 @@ Scenario loadScenarioFile(const std::string& path, const std::vector<std::string
   return parseScenario(readFile(path), path, overrides, seed_override);
 }
 
+worldgen::Mine generateForScenario(const Scenario& scenario) {
+  worldgen::GenerateOptions options;
+  options.mesh = scenario.mesh;
+  return worldgen::generateMine(scenario.mine, scenario.seed, options);
+}
+
 GenerateResult runGenerate(const Scenario& scenario) {
   GenerateResult r;
   Stopwatch clock;
@@ -44,7 +54,6 @@ GenerateResult runGenerate(const Scenario& scenario) {
     }
   }
   r.mine.topology = worldgen::computeTopology(worldgen::gvdObstacles(r.mine.plan), gvd);
-  r.mine.topology.dead_ends = worldgen::deadEnds(r.mine.plan, r.mine.topology);
   r.timing["topology"] = clock.lap();
   r.mine.mesh = worldgen::buildMineMesh(worldgen::freeSpace(r.mine.plan), r.mine.plan.terrain,
                                         scenario.mesh);
@@ -59,7 +68,7 @@ GenerateResult runGenerate(const Scenario& scenario) {
   r.files.add("scenario.resolved.yaml", resolvedYaml(scenario));
   r.files.add("plan.json", planJson(scenario, r.mine).dump(1) + "\n");
   r.files.add("mine.ply", encodePly(r.mine.mesh));
-  r.files.add("map.png", encodePng(drawMap(r.mine, scenario.name)));
+  r.files.add("map.png", encodePng(drawMap(r.mine, scenario.name).image));
   nlohmann::json summary;
   summary["format"] = "mineloop.summary/1";
   summary["name"] = scenario.name;
@@ -67,6 +76,122 @@ GenerateResult runGenerate(const Scenario& scenario) {
   summary["generation"] = generationSummary(r.mine);
   r.files.add("summary.json", summary.dump(2) + "\n");
   r.timing["encode"] = clock.lap();
+  return r;
+}
+
+}  // namespace mineloop::app
+
+namespace mineloop::app {
+namespace {
+
+/// Vehicle-frame cloud of several laser scans, with the raw polar values beside x, y, z.
+CloudColumns cloudOf(const std::vector<std::pair<int, const sensors::LaserScan*>>& scans) {
+  CloudColumns c;
+  c.names = {"x", "y", "z", "range", "beam_deg", "tilt_deg", "laser", "flags"};
+  c.columns.assign(c.names.size(), {});
+  for (const auto& [laser, scan] : scans) {
+    for (const sensors::LaserReturn& r : scan->returns) {
+      if (!r.valid()) continue;
+      const float values[] = {r.point_vehicle.x(), r.point_vehicle.y(), r.point_vehicle.z(),
+                              r.range,  r.beam_deg, r.tilt_deg, static_cast<float>(laser),
+                              static_cast<float>(r.flags)};
+      for (std::size_t k = 0; k < c.names.size(); ++k) c.columns[k].push_back(values[k]);
+    }
+  }
+  return c;
+}
+
+bool inFreeSpace(const worldgen::Plan& plan, const Vec2& p) {
+  if (!contains(plan.boundary.outline, p)) return false;
+  for (const worldgen::Obstacle& o : plan.pillars) {
+    if (contains(o.outline, p)) return false;
+  }
+  for (const worldgen::ClutterItem& c : plan.clutter) {
+    if (!c.footprint.empty() && contains(c.footprint, p)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+ScanResult runScan(const Scenario& scenario, double x, double y, double yaw_deg) {
+  ScanResult r;
+  r.mine = generateForScenario(scenario);
+  const worldgen::Plan& plan = r.mine.plan;
+  const Vec2 xy(x, y);
+  const double clearance = worldgen::clearanceAt(worldgen::gvdObstacles(plan), xy);
+  if (!inFreeSpace(plan, xy) || clearance < 0.5 * scenario.vehicle.width) {
+    Vec2 lo = plan.boundary.outline.front(), hi = lo;
+    for (const Vec2& p : plan.boundary.outline) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    std::ostringstream msg;
+    msg.precision(4);
+    msg << "--pose " << x << "," << y << "," << yaw_deg
+        << ": the vehicle does not fit there (outside the mine's free space, or closer than "
+           "half the vehicle width to a rib); the workings span x "
+        << lo.x() << ".." << hi.x() << ", y " << lo.y() << ".." << hi.y() << " m";
+    throw InputError(msg.str());
+  }
+  Eigen::Isometry3d T_world_vehicle = Eigen::Isometry3d::Identity();
+  T_world_vehicle.translation() = Eigen::Vector3d(x, y, plan.terrain.floorZ(xy));
+  T_world_vehicle.linear() =
+      Eigen::AngleAxisd(yaw_deg * 3.14159265358979323846 / 180.0, Eigen::Vector3d::UnitZ())
+          .toRotationMatrix();
+
+  const sensors::RaycastScene scene(r.mine.mesh);
+  const sensors::Lms200 front(scenario.sensor.at(scenario.sensor.front));
+  const sensors::Lms200 back(scenario.sensor.at(scenario.sensor.back));
+  // Streams: 0/1 the 2D scans of the front/back laser, 2/3 their 3D sweeps.
+  r.scan2d_front = front.scan2d(scene, T_world_vehicle, scenario.seed, 0);
+  r.scan2d_back = back.scan2d(scene, T_world_vehicle, scenario.seed, 1);
+  r.scan3d_front = front.scan3d(scene, T_world_vehicle, scenario.seed, 2);
+  r.scan3d_back = back.scan3d(scene, T_world_vehicle, scenario.seed, 3);
+  r.T_world_vehicle = T_world_vehicle;
+
+  const CloudColumns cloud2d = cloudOf({{0, &r.scan2d_front}, {1, &r.scan2d_back}});
+  const CloudColumns cloud3d = cloudOf({{0, &r.scan3d_front}, {1, &r.scan3d_back}});
+  r.files.add("scenario.resolved.yaml", resolvedYaml(scenario));
+  r.files.add("scan2d.pcd", encodePcd(cloud2d));
+  r.files.add("scan2d.ply", encodePointPly(cloud2d));
+  r.files.add("scan3d.pcd", encodePcd(cloud3d));
+  r.files.add("scan3d.ply", encodePointPly(cloud3d));
+
+  // Top-down: the 2D scan over the plan, in the true frame.
+  MapCanvas canvas = drawMap(r.mine, scenario.name + " SCAN");
+  const Vec2 vehicle_px = canvas.toPixel(xy);
+  for (std::size_t i = 0; i < cloud2d.size(); ++i) {
+    const Eigen::Vector3d p_world =
+        T_world_vehicle * Eigen::Vector3d(cloud2d.columns[0][i], cloud2d.columns[1][i], cloud2d.columns[2][i]);
+    const Rgb colour = cloud2d.columns[6][i] == 0.0f ? Rgb{230, 0, 120} : Rgb{0, 160, 90};
+    const Vec2 px = canvas.toPixel(p_world.head<2>());
+    drawLine(canvas.image, vehicle_px, px, Rgb{250, 200, 220}, 1.0);
+    fillCircle(canvas.image, px, 1.5, colour);
+  }
+  const Vec2 heading(std::cos(yaw_deg * 3.14159265358979323846 / 180.0),
+                     -std::sin(yaw_deg * 3.14159265358979323846 / 180.0));
+  fillCircle(canvas.image, vehicle_px, 5.0, Rgb{20, 20, 20});
+  drawLine(canvas.image, vehicle_px, vehicle_px + heading * 18.0, Rgb{20, 20, 20}, 3.0);
+  r.files.add("scan2d.png", encodePng(canvas.image));
+
+  nlohmann::json summary;
+  summary["format"] = "mineloop.scan/1";
+  summary["pose"] = {{"x", x}, {"y", y}, {"z", T_world_vehicle.translation().z()}, {"yaw_deg", yaw_deg}};
+  auto stats = [](const sensors::LaserScan& s) {
+    std::size_t valid = 0, mixed = 0, dust = 0, dropout = 0;
+    for (const auto& ret : s.returns) {
+      valid += ret.valid();
+      mixed += (ret.flags & sensors::LaserReturn::kMixed) != 0;
+      dust += (ret.flags & sensors::LaserReturn::kDust) != 0;
+      dropout += (ret.flags & sensors::LaserReturn::kDropout) != 0;
+    }
+    return nlohmann::json{{"lines", s.lines}, {"beams", s.beams}, {"returns", valid},
+                          {"mixed", mixed}, {"dust", dust}, {"dropouts", dropout}};
+  };
+  summary["scan2d"] = {{"front", stats(r.scan2d_front)}, {"back", stats(r.scan2d_back)}};
+  summary["scan3d"] = {{"front", stats(r.scan3d_front)}, {"back", stats(r.scan3d_back)}};
+  r.files.add("summary.json", summary.dump(2) + "\n");
   return r;
 }
 

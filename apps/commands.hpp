@@ -6,6 +6,7 @@
 
 #include "apps/output.hpp"
 #include "apps/scenario.hpp"
+#include "sensors/lms200.hpp"
 #include "worldgen/mine.hpp"
 
 namespace mineloop::app {
@@ -18,6 +19,20 @@ struct GenerateResult {
 
 /// The generation stage (worldgen): plan, truth topology, mesh, picture.
 GenerateResult runGenerate(const Scenario& scenario);
+
+/// Plan, topology and mesh of a scenario's mine (no files).
+worldgen::Mine generateForScenario(const Scenario& scenario);
+
+struct ScanResult {
+  worldgen::Mine mine;
+  Eigen::Isometry3d T_world_vehicle = Eigen::Isometry3d::Identity();
+  sensors::LaserScan scan2d_front, scan2d_back, scan3d_front, scan3d_back;
+  OutputSet files;  ///< scan2d/scan3d .pcd and .ply (vehicle frame), scan2d.png, summary.json
+};
+
+/// The sensors stage at one stationary pose: both lasers' 2D scans and 3D sweeps.
+/// Throws InputError when the vehicle does not fit at the pose.
+ScanResult runScan(const Scenario& scenario, double x, double y, double yaw_deg);
 
 /// Loads a scenario file with overrides; InputError on any problem.
 Scenario loadScenarioFile(const std::string& path, const std::vector<std::string>& overrides,

@@ -2,6 +2,7 @@
 // bad input into a message and exit code 2.
 #include <CLI/CLI.hpp>
 
+#include <cstdint>
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -16,7 +17,14 @@ namespace {
 struct Common {
   std::string scenario;
   std::string out_dir;
-  std::optional<std::uint64_t> seed;
+  std::optional<std::int64_t> seed;
+  std::optional<std::uint64_t> checkedSeed() const {
+    if (seed && *seed < 0) {
+      throw mineloop::InputError("--seed " + std::to_string(*seed) + " is out of range [0, " +
+                                 std::to_string(INT64_MAX) + "]");
+    }
+    return seed ? std::optional<std::uint64_t>(static_cast<std::uint64_t>(*seed)) : std::nullopt;
+  }
   std::vector<std::string> sets;
 };
 
@@ -30,7 +38,7 @@ void addCommon(CLI::App* cmd, Common& c) {
 
 int generate(const Common& c) {
   using namespace mineloop::app;
-  const Scenario scenario = loadScenarioFile(c.scenario, c.sets, c.seed);
+  const Scenario scenario = loadScenarioFile(c.scenario, c.sets, c.checkedSeed());
   GenerateResult r = runGenerate(scenario);
   r.files.commit(c.out_dir);
   const auto& t = r.mine.topology;
@@ -51,6 +59,29 @@ int generate(const Common& c) {
   return 0;
 }
 
+int scan(const Common& c, const std::string& pose_text) {
+  using namespace mineloop::app;
+  double x = 0, y = 0, yaw = 0;
+  char extra = 0;
+  if (std::sscanf(pose_text.c_str(), "%lf,%lf,%lf%c", &x, &y, &yaw, &extra) != 3) {
+    throw mineloop::InputError("--pose '" + pose_text + "': expected x,y,yaw (metres, metres, degrees)");
+  }
+  const Scenario scenario = loadScenarioFile(c.scenario, c.sets, c.checkedSeed());
+  ScanResult r = runScan(scenario, x, y, yaw);
+  r.files.commit(c.out_dir);
+  auto count = [](const mineloop::sensors::LaserScan& s) {
+    std::size_t n = 0;
+    for (const auto& ret : s.returns) n += ret.valid();
+    return n;
+  };
+  std::cout << "scanned at (" << x << ", " << y << ", " << yaw << " deg): 2D " << count(r.scan2d_front)
+            << " + " << count(r.scan2d_back) << " returns, 3D " << count(r.scan3d_front) << " + "
+            << count(r.scan3d_back) << " returns (front + back)\n";
+  std::cout << "wrote " << c.out_dir << "/{scan2d.pcd, scan2d.ply, scan3d.pcd, scan3d.ply, scan2d.png, "
+            << "summary.json, scenario.resolved.yaml}\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -66,6 +97,13 @@ int main(int argc, char** argv) {
   CLI::App* cmd_run =
       app.add_subcommand("run", "Run every stage that exists (today: generation) on a scenario");
   addCommon(cmd_run, run);
+  Common scan_opts;
+  std::string pose;
+  CLI::App* cmd_scan = app.add_subcommand(
+      "scan", "Simulate both LMS-200s at one stationary pose: 2D scans, 3D tilt sweeps, picture");
+  addCommon(cmd_scan, scan_opts);
+  cmd_scan->add_option("--pose", pose, "Vehicle pose in the mine frame: x,y,yaw [m, m, deg]")
+      ->required();
   CLI::App* cmd_schema =
       app.add_subcommand("schema", "Print every scenario key with type, unit, default and range");
   bool markdown = false;
@@ -81,6 +119,7 @@ int main(int argc, char** argv) {
   try {
     if (*cmd_generate) return generate(gen);
     if (*cmd_run) return generate(run);
+    if (*cmd_scan) return scan(scan_opts, pose);
     if (*cmd_schema) {
       if (markdown) {
         std::cout << mineloop::app::schemaMarkdown();

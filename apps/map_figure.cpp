@@ -23,7 +23,7 @@ constexpr Rgb kText{20, 20, 20};
 
 }  // namespace
 
-Image drawMap(const worldgen::Mine& mine, const std::string& title) {
+MapCanvas drawMap(const worldgen::Mine& mine, const std::string& title) {
   const worldgen::Plan& plan = mine.plan;
   Vec2 lo = plan.boundary.outline.front(), hi = lo;
   for (const Vec2& p : plan.boundary.outline) {
@@ -36,11 +36,13 @@ Image drawMap(const worldgen::Mine& mine, const std::string& title) {
   const int header = 48;
   const int w = static_cast<int>(std::ceil(extent.x() * scale));
   const int h = static_cast<int>(std::ceil(extent.y() * scale)) + header;
-  Image img(w, h, kRock);
+  MapCanvas canvas;
+  canvas.image = Image(w, h, kRock);
+  canvas.origin = lo - Vec2(margin_m, margin_m);
+  canvas.scale = scale;
+  Image& img = canvas.image;
   // Mine frame (y up) to pixels (y down).
-  auto px = [&](const Vec2& p) {
-    return Vec2((p.x() - lo.x() + margin_m) * scale, h - (p.y() - lo.y() + margin_m) * scale);
-  };
+  auto px = [&](const Vec2& p) { return canvas.toPixel(p); };
   auto pxRing = [&](const Polygon2& ring) {
     Polygon2 out;
     for (const Vec2& p : ring) out.push_back(px(p));
@@ -92,9 +94,8 @@ Image drawMap(const worldgen::Mine& mine, const std::string& title) {
       const Vec2 dir(std::cos(heading), -std::sin(heading));
       drawLine(img, c, c + dir * (j.radius * scale), kJunction, 2.0);
     }
-    std::ostringstream label;  // (not string operator+: GCC 12 warns falsely, -Wrestrict)
-    label << "J" << j.id << " D" << j.degree;
-    drawText(img, c + Vec2(5, 4), label.str(), kText, text_scale);
+    const std::string label = "J" + std::to_string(j.id) + " D" + std::to_string(j.degree);
+    drawText(img, c + Vec2(5, 4), label, kText, text_scale);
   }
 
   // Header: title, legend, scale bar.
@@ -127,7 +128,7 @@ Image drawMap(const worldgen::Mine& mine, const std::string& title) {
   const double bx = w - bar_m * scale - 16;
   drawLine(img, Vec2(bx, 38), Vec2(bx + bar_m * scale, 38), kText, 3.0);
   drawText(img, Vec2(bx, 24), std::to_string(static_cast<int>(bar_m)) + " M", kText, 1);
-  return img;
+  return canvas;
 }
 
 }  // namespace mineloop::app

@@ -130,7 +130,7 @@ const std::vector<Param>& params() {
                  [](S& s) -> auto& { return s.mine.entry_width; }),
       floatParam("mine.seam_height", "m", 1.0, 6.0, "Mean floor-to-roof height",
                  [](S& s) -> auto& { return s.mine.seam_height; }),
-      floatParam("mine.crosscut_angle_deg", "deg", 45.0, 135.0,
+      floatParam("mine.crosscut_angle_deg", "deg", 60.0, 120.0,
                  "Angle between entries (along x) and cross-cuts",
                  [](S& s) -> auto& { return s.mine.crosscut_angle_deg; }),
       boolParam("mine.uniform",
@@ -194,6 +194,62 @@ const std::vector<Param>& params() {
       floatParam("mesh.floor_resolution", "m", 0.2, 10.0,
                  "Spacing of the floor/roof mesh points that carry the height fields",
                  [](S& s) -> auto& { return s.mesh.floor_resolution; }),
+      // --- sensors: two SICK LMS-200 on tilt units (sensors/README.md for the figures)
+      floatParam("sensor.angular_step_deg", "deg", 0.25, 1.0,
+                 "Angular step of the 180 deg fan: 0.25, 0.5 or 1 (the LMS-200's modes)",
+                 [](S& s) -> auto& { return s.sensor.laser.angular_step_deg; }),
+      floatParam("sensor.max_range", "m", 1.0, 80.0, "Maximum range (about 30 m on dark coal)",
+                 [](S& s) -> auto& { return s.sensor.laser.max_range; }),
+      floatParam("sensor.range_resolution", "m", 0.0, 0.1, "Range quantization (0: none)",
+                 [](S& s) -> auto& { return s.sensor.laser.range_resolution; }),
+      floatParam("sensor.tilt_min_deg", "deg", -45.0, 45.0, "Lower end of the tilt sweep",
+                 [](S& s) -> auto& { return s.sensor.laser.tilt_min_deg; }),
+      floatParam("sensor.tilt_max_deg", "deg", -45.0, 45.0, "Upper end of the tilt sweep",
+                 [](S& s) -> auto& { return s.sensor.laser.tilt_max_deg; }),
+      floatParam("sensor.tilt_step_deg", "deg", 0.05, 30.0, "Tilt increment of a 3D sweep",
+                 [](S& s) -> auto& { return s.sensor.laser.tilt_step_deg; }),
+      floatParam("sensor.range_sigma", "m", 0.0, 1.0, "1-sigma Gaussian range noise (0: off)",
+                 [](S& s) -> auto& { return s.sensor.laser.noise.range_sigma; }),
+      floatParam("sensor.range_sigma_per_m", "m/m", 0.0, 0.1, "Growth of the range sigma with range",
+                 [](S& s) -> auto& { return s.sensor.laser.noise.range_sigma_per_m; }),
+      floatParam("sensor.angular_jitter_deg", "deg", 0.0, 2.0, "1-sigma jitter of the beam angle",
+                 [](S& s) -> auto& { return s.sensor.laser.noise.angular_jitter_deg; }),
+      floatParam("sensor.beam_divergence_deg", "deg", 0.0, 5.0,
+                 "Full cone angle of a beam (0: thin rays, no mixed pixels)",
+                 [](S& s) -> auto& { return s.sensor.laser.noise.beam_divergence_deg; }),
+      intParam<int>("sensor.divergence_rays", 1, 9, "Sub-rays cast across the beam cone",
+                    [](S& s) -> auto& { return s.sensor.laser.noise.divergence_rays; }),
+      floatParam("sensor.mixed_pixel_gap", "m", 0.01, 10.0,
+                 "Depth step inside a beam that produces a mixed pixel",
+                 [](S& s) -> auto& { return s.sensor.laser.noise.mixed_pixel_gap; }),
+      floatParam("sensor.dropout", "", 0.0, 1.0, "Base probability of no return",
+                 [](S& s) -> auto& { return s.sensor.laser.noise.dropout; }),
+      floatParam("sensor.dropout_incidence", "", 0.0, 1.0,
+                 "Added dropout probability at grazing incidence, x (1 - cos)^2",
+                 [](S& s) -> auto& { return s.sensor.laser.noise.dropout_incidence; }),
+      floatParam("sensor.dropout_range", "", 0.0, 1.0,
+                 "Added dropout probability at max range, x (r / max_range)^2",
+                 [](S& s) -> auto& { return s.sensor.laser.noise.dropout_range; }),
+      floatParam("sensor.dust", "", 0.0, 1.0, "Probability of a spurious short return (dust)",
+                 [](S& s) -> auto& { return s.sensor.laser.noise.dust; }),
+      floatParam("sensor.dust_max_range", "m", 0.1, 30.0, "Dust returns lie before this range",
+                 [](S& s) -> auto& { return s.sensor.laser.noise.dust_max_range; }),
+      floatParam("sensor.front.x", "m", -5.0, 5.0, "Front laser mount, forward of the vehicle origin",
+                 [](S& s) -> auto& { return s.sensor.front.x; }),
+      floatParam("sensor.front.y", "m", -3.0, 3.0, "Front laser mount, to the left",
+                 [](S& s) -> auto& { return s.sensor.front.y; }),
+      floatParam("sensor.front.z", "m", 0.1, 3.0, "Front laser mount, above the ground",
+                 [](S& s) -> auto& { return s.sensor.front.z; }),
+      floatParam("sensor.front.yaw_deg", "deg", -180.0, 180.0, "Front laser heading on the vehicle",
+                 [](S& s) -> auto& { return s.sensor.front.yaw_deg; }),
+      floatParam("sensor.back.x", "m", -5.0, 5.0, "Back laser mount, forward of the vehicle origin",
+                 [](S& s) -> auto& { return s.sensor.back.x; }),
+      floatParam("sensor.back.y", "m", -3.0, 3.0, "Back laser mount, to the left",
+                 [](S& s) -> auto& { return s.sensor.back.y; }),
+      floatParam("sensor.back.z", "m", 0.1, 3.0, "Back laser mount, above the ground",
+                 [](S& s) -> auto& { return s.sensor.back.z; }),
+      floatParam("sensor.back.yaw_deg", "deg", -180.0, 180.0, "Back laser heading on the vehicle",
+                 [](S& s) -> auto& { return s.sensor.back.yaw_deg; }),
       floatParam("vehicle.width", "m", 0.3, 5.0, "Vehicle width (Groundhog: about 1.5 m)",
                  [](S& s) -> auto& { return s.vehicle.width; }),
       floatParam("vehicle.clearance", "m", 0.0, 2.0,
@@ -216,11 +272,11 @@ void applyNode(Scenario& s, const YAML::Node& node, const std::string& prefix,
   for (const auto& kv : node) {
     const std::string name = kv.first.Scalar();
     const std::string key = prefix.empty() ? name : prefix + "." + name;
-    if (kv.second.IsMap()) {
+    const Param* p = findParam(key);
+    if (kv.second.IsMap() && p == nullptr) {
       applyNode(s, kv.second, key, source, seen);
       continue;
     }
-    const Param* p = findParam(key);
     if (p == nullptr) {
       throw InputError(source + ": unknown key '" + key +
                        "' (see scenarios/README.md or `mineloop schema`)");
@@ -231,6 +287,17 @@ void applyNode(Scenario& s, const YAML::Node& node, const std::string& prefix,
 }
 
 }  // namespace
+
+sensors::LaserSettings SensorSettings::at(const LaserMount& mount) const {
+  sensors::LaserSettings out = laser;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(mount.x, mount.y, mount.z);
+  T.linear() = Eigen::AngleAxisd(mount.yaw_deg * 3.14159265358979323846 / 180.0,
+                                 Eigen::Vector3d::UnitZ())
+                   .toRotationMatrix();
+  out.T_vehicle_mount = T;
+  return out;
+}
 
 std::vector<ParamInfo> scenarioSchema() {
   std::vector<ParamInfo> out;
@@ -274,6 +341,10 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source,
     p->set(s, value, "--set");
   }
   if (seed_override) s.seed = *seed_override;
+  if (s.sensor.laser.tilt_max_deg < s.sensor.laser.tilt_min_deg) {
+    throw InputError(source + ": sensor.tilt_max_deg is below sensor.tilt_min_deg");
+  }
+  sensors::validate(s.sensor.laser);
   s.mine.min_passage = s.vehicle.width + 2.0 * s.vehicle.clearance;
   s.mine = worldgen::applyUniform(s.mine);
   return s;

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "sensors/lms200.hpp"
 #include "worldgen/mesh.hpp"
 #include "worldgen/plan.hpp"
 
@@ -17,12 +18,28 @@ struct VehicleSettings {
   double clearance = 0.45; ///< margin the vehicle keeps from a rib on each side [m]
 };
 
+/// Where a laser's tilt unit sits on the vehicle (x forward, y left, z up from the ground).
+struct LaserMount {
+  double x = 0.0, y = 0.0, z = 0.85;  ///< [m]
+  double yaw_deg = 0.0;               ///< [deg] 0 faces forward, 180 backward
+};
+
+/// Groundhog's two LMS-200s: identical units, front and back (the paper, Sec. 2.1).
+struct SensorSettings {
+  sensors::LaserSettings laser;
+  LaserMount front{0.9, 0.0, 0.85, 0.0};
+  LaserMount back{-0.9, 0.0, 0.85, 180.0};
+  /// The settings of one laser with its mount pose filled in.
+  sensors::LaserSettings at(const LaserMount& mount) const;
+};
+
 struct Scenario {
   std::string name = "unnamed";
   std::uint64_t seed = 1;
   worldgen::MineSettings mine;
   worldgen::MeshSettings mesh;
   VehicleSettings vehicle;
+  SensorSettings sensor;
 };
 
 /// One declared key.

@@ -2,6 +2,7 @@ add_library(mineloop_common
   geometry.cpp
   rng.cpp
   ply.cpp
+  pcd.cpp
   raster.cpp
 )
 target_include_directories(mineloop_common PUBLIC ${PROJECT_SOURCE_DIR})

@@ -9,4 +9,7 @@ add_library(mineloop_worldgen
 )
 target_link_libraries(mineloop_worldgen PUBLIC mineloop_common PRIVATE mineloop_warnings mineloop_cgal)
 # GCC 12 warns inside CGAL's Polygon_2 (a false -Wmaybe-uninitialized after inlining).
-set_source_files_properties(plan_ops.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+# CGAL's arrangements (behind Polygon_set_2) downcast their DCEL records in a way UBSan's vptr
+# check reports inside CGAL's own headers; that one check is off for this file only.
+set_source_files_properties(plan_ops.cpp PROPERTIES
+  COMPILE_OPTIONS "-Wno-maybe-uninitialized;-fno-sanitize=vptr")

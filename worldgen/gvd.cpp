@@ -89,7 +89,7 @@ std::vector<Vec2> sampleParabola(const Vec2& focus, const Vec2& s0, const Vec2& 
   if (d < 1e-9) return out;
   const double tp = (focus - s0).dot(dir);
   const double ta = (a - s0).dot(dir), tb = (b - s0).dot(dir);
-  const int n = static_cast<int>(std::floor(std::abs(tb - ta) / step));
+  const int n = static_cast<int>(std::min(1e5, std::floor(std::abs(tb - ta) / step)));
   for (int k = 1; k < n; ++k) {
     const double t = ta + (tb - ta) * k / n;
     const double h = ((t - tp) * (t - tp) + d * d) / (2.0 * d);  // |X - focus| = h
@@ -98,16 +98,209 @@ std::vector<Vec2> sampleParabola(const Vec2& focus, const Vec2& s0, const Vec2& 
   return out;
 }
 
+/// Removes the GVD branches that run into a contact between two labelled solids (a roof fall
+/// against a pillar): chains from a tip of (near) zero clearance up to the first vertex of
+/// degree >= 3. What is left of a blocked corridor then ends at a dead end, as in Choset's
+/// GVD. Vertices are renumbered in their original order.
+/// The graph without the removed vertices; ids keep their order. `new_id` maps old to new.
+RawGraph compact(const RawGraph& g, const std::vector<bool>& removed, std::vector<int>* new_id_out) {
+  const int n = static_cast<int>(g.position.size());
+  RawGraph out;
+  std::vector<int> new_id(n, -1);
+  for (int v = 0; v < n; ++v) {
+    if (removed[v]) continue;
+    new_id[v] = static_cast<int>(out.position.size());
+    out.position.push_back(g.position[v]);
+    out.clearance.push_back(g.clearance[v]);
+    out.adjacency.emplace_back();
+  }
+  for (auto [a, b] : g.edges) {
+    if (removed[a] || removed[b]) continue;
+    const int na = new_id[a], nb = new_id[b];
+    out.adjacency[na].push_back(nb);
+    out.adjacency[nb].push_back(na);
+    out.edges.emplace_back(na, nb);
+    const auto it = g.arcs.find({std::min(a, b), std::max(a, b)});
+    // New ids keep the old order, so the arc's lower-to-higher direction is unchanged.
+    if (it != g.arcs.end()) out.arcs[{std::min(na, nb), std::max(na, nb)}] = it->second;
+  }
+  if (new_id_out) *new_id_out = std::move(new_id);
+  return out;
+}
+
+/// A branch of the GVD that ends without reaching a meet point: from its tip up to the first
+/// vertex of degree >= 3. Marks the branch's vertices removed and returns them tip first.
+std::vector<int> cutBranch(const RawGraph& g, int tip, std::vector<bool>& removed,
+                           std::vector<int>& degree, bool stop_at_original_meet = false) {
+  std::vector<int> chain{tip};
+  int cur = tip;
+  while (true) {
+    removed[cur] = true;
+    int next = -1;
+    for (int w : g.adjacency[cur]) {
+      if (!removed[w]) next = w;
+    }
+    degree[cur] = 0;
+    if (next < 0) break;
+    --degree[next];
+    chain.push_back(next);
+    if (degree[next] != 1) break;  // the branch point (or an isolated piece's far end)
+    if (stop_at_original_meet && g.adjacency[next].size() >= 3) break;
+    cur = next;
+  }
+  return chain;
+}
+
+/// Removes the GVD branches that run into a contact between two labelled solids (a roof fall
+/// against a pillar): chains from a tip of (near) zero clearance up to the first vertex of
+/// degree >= 3. What is left of a blocked corridor then ends at a dead end, as in Choset's
+/// GVD.
+RawGraph pruneContactBranches(RawGraph g, double eps = 0.05) {
+  const int n = static_cast<int>(g.position.size());
+  std::vector<bool> removed(n, false);
+  std::vector<int> degree(n, 0);
+  for (int v = 0; v < n; ++v) degree[v] = static_cast<int>(g.adjacency[v].size());
+  for (int tip = 0; tip < n; ++tip) {
+    if (removed[tip] || degree[tip] != 1 || g.clearance[tip] >= eps) continue;
+    // Stop at the meet point the branch came from, even when a second contact branch from
+    // the same point has already been cut: what remains there is the dead end.
+    cutBranch(g, tip, removed, degree, true);
+  }
+  return compact(g, removed, nullptr);
+}
+
+/// A Voronoi site as plain doubles: a point, or a segment a-b.
+struct PlainSite {
+  bool is_point = true;
+  Vec2 a, b;
+  double distance(const Vec2& x) const {
+    return is_point ? (x - a).norm() : distanceToSegment(x, a, b);
+  }
+};
+
+/// Largest disagreement between the distances from x to the three sites [m].
+double residual(const Vec2& x, const PlainSite* sites) {
+  const double d0 = sites[0].distance(x), d1 = sites[1].distance(x), d2 = sites[2].distance(x);
+  return std::max({std::abs(d0 - d1), std::abs(d0 - d2), std::abs(d1 - d2)});
+}
+
+/// Roots of A s^2 + B s + C = 0, computed stably (no cancellation when A is tiny).
+std::vector<double> quadraticRoots(double A, double B, double C) {
+  std::vector<double> roots;
+  if (std::abs(A) < 1e-14 * (std::abs(B) + std::abs(C))) {
+    if (std::abs(B) > 0.0) roots.push_back(-C / B);
+    return roots;
+  }
+  const double disc = B * B - 4.0 * A * C;
+  if (disc < 0.0) return roots;
+  const double q = -0.5 * (B + std::copysign(std::sqrt(disc), B));
+  if (q != 0.0) roots.push_back(C / q);
+  roots.push_back(q / A);
+  return roots;
+}
+
+/// Points on the line Q + s w at equal distance from point P and from line (o, n unit normal).
+void equidistantOnLine(const Vec2& Q, const Vec2& w, const Vec2& P, const Vec2& o, const Vec2& n,
+                       std::vector<Vec2>& out) {
+  // |Q + s w - P|^2 = (n.(Q + s w - o))^2
+  const Vec2 m = Q - P;
+  const double a = n.dot(Q - o), b = n.dot(w);
+  for (double s : quadraticRoots(w.squaredNorm() - b * b, 2.0 * (m.dot(w) - a * b),
+                                 m.squaredNorm() - a * a)) {
+    out.push_back(Q + s * w);
+  }
+}
+
+/// Angle bisectors of two lines (as point + direction); one midline when they are parallel.
+std::vector<std::pair<Vec2, Vec2>> bisectors(const PlainSite& s, const PlainSite& t) {
+  const Vec2 u = (s.b - s.a).normalized(), v = (t.b - t.a).normalized();
+  const double cross = u.x() * v.y() - u.y() * v.x();
+  if (std::abs(cross) < 1e-12) {
+    const Vec2 n(-u.y(), u.x());
+    const double off = n.dot(t.a - s.a);
+    return {{s.a + 0.5 * off * n, u}};
+  }
+  // Intersection of the two supporting lines.
+  const double t_s = ((t.a - s.a).x() * v.y() - (t.a - s.a).y() * v.x()) / cross;
+  const Vec2 x = s.a + t_s * u;
+  return {{x, (u + v).normalized()}, {x, (u - v).normalized()}};
+}
+
+/// The Voronoi vertex of three sites, recomputed with closed forms when the floating-point
+/// construction is off (near-degenerate faces: parallel ribs, corners in line with a rib).
+/// Returns false when no candidate is equidistant.
+template <typename EmptyCircle>
+bool robustVertex(const PlainSite* sites, Vec2& vertex, EmptyCircle&& empty_circle) {
+  std::vector<Vec2> candidates;
+  std::vector<const PlainSite*> points, segments;
+  for (int k = 0; k < 3; ++k) (sites[k].is_point ? points : segments).push_back(&sites[k]);
+  if (points.size() == 3) {
+    const Vec2 a = points[0]->a, b = points[1]->a, c = points[2]->a;
+    const double d = 2.0 * (a.x() * (b.y() - c.y()) + b.x() * (c.y() - a.y()) + c.x() * (a.y() - b.y()));
+    if (std::abs(d) > 1e-15) {
+      const double a2 = a.squaredNorm(), b2 = b.squaredNorm(), c2 = c.squaredNorm();
+      candidates.emplace_back((a2 * (b.y() - c.y()) + b2 * (c.y() - a.y()) + c2 * (a.y() - b.y())) / d,
+                              (a2 * (c.x() - b.x()) + b2 * (a.x() - c.x()) + c2 * (b.x() - a.x())) / d);
+    }
+  } else if (points.size() == 2) {
+    // On the perpendicular bisector of the two points, at equal distance from the line.
+    const Vec2 p = points[0]->a, q = points[1]->a, m = 0.5 * (p + q);
+    const Vec2 w = Vec2(-(q - p).y(), (q - p).x()).normalized();
+    const Vec2 u = (segments[0]->b - segments[0]->a).normalized();
+    equidistantOnLine(m, w, p, segments[0]->a, Vec2(-u.y(), u.x()), candidates);
+  } else if (points.size() == 1) {
+    for (const auto& [x, w] : bisectors(*segments[0], *segments[1])) {
+      const Vec2 u = (segments[0]->b - segments[0]->a).normalized();
+      equidistantOnLine(x, w, points[0]->a, segments[0]->a, Vec2(-u.y(), u.x()), candidates);
+    }
+  } else {
+    for (const auto& [x1, w1] : bisectors(*segments[0], *segments[1])) {
+      for (const auto& [x2, w2] : bisectors(*segments[0], *segments[2])) {
+        const double cross = w1.x() * w2.y() - w1.y() * w2.x();
+        if (std::abs(cross) < 1e-12) continue;
+        const double t = ((x2 - x1).x() * w2.y() - (x2 - x1).y() * w2.x()) / cross;
+        candidates.push_back(x1 + t * w1);
+      }
+    }
+  }
+  double best = std::numeric_limits<double>::infinity();
+  for (const Vec2& c : candidates) {
+    if (!c.allFinite()) continue;
+    if (!c.allFinite()) continue;
+    const double r = residual(c, sites);
+    const double scale = 1.0 + std::min(sites[0].distance(c), 1e6);
+    // Both tangent circles are equidistant; the Voronoi vertex is the one whose circle is
+    // empty (no site nearer than the three).
+    if (r < 1e-6 * scale && r < best && empty_circle(c, sites[0].distance(c) - 1e-6 * scale)) {
+      best = r;
+      vertex = c;
+    }
+  }
+  return std::isfinite(best);
+}
+
+/// Where each rib vertex is: obstacle and index, for the labels of the sites.
+struct VertexRef {
+  int obstacle;
+  int index;
+};
+
 RawGraph buildRawGraph(const std::vector<GvdObstacle>& obstacles) {
   std::vector<K::Point_2> points;
   std::vector<std::pair<std::size_t, std::size_t>> indices;
-  std::unordered_map<PointKey, int, PointKeyHash> owner;
-  for (const GvdObstacle& o : obstacles) {
+  std::unordered_map<PointKey, VertexRef, PointKeyHash> where;
+  for (std::size_t oi = 0; oi < obstacles.size(); ++oi) {
+    const GvdObstacle& o = obstacles[oi];
     if (o.outline.size() < 3) throw InputError("GVD obstacle with fewer than 3 vertices");
+    if (!o.edge_labels.empty() && o.edge_labels.size() != o.outline.size()) {
+      throw std::invalid_argument("GVD obstacle: one edge label per outline vertex");
+    }
     const std::size_t base = points.size();
-    for (const Vec2& p : o.outline) {
+    for (std::size_t k = 0; k < o.outline.size(); ++k) {
+      const Vec2& p = o.outline[k];
       points.emplace_back(p.x(), p.y());
-      if (!owner.emplace(PointKey{p.x(), p.y()}, o.id).second) {
+      if (!where.emplace(PointKey{p.x(), p.y()}, VertexRef{static_cast<int>(oi), static_cast<int>(k)})
+               .second) {
         throw InputError("two rib vertices coincide: obstacles must be disjoint");
       }
     }
@@ -118,39 +311,70 @@ RawGraph buildRawGraph(const std::vector<GvdObstacle>& obstacles) {
   SDG sdg;
   sdg.insert_segments(points.begin(), points.end(), indices.begin(), indices.end());
 
-  auto obstacleOf = [&](SDG::Vertex_handle v) {
+  // The label of a site: the solid its rib edge came from (an edge's label; a vertex takes
+  // the label of the edge that starts at it).
+  auto edgeLabel = [&](const VertexRef& r, int edge) {
+    const GvdObstacle& o = obstacles[r.obstacle];
+    return o.edge_labels.empty() ? o.id : o.edge_labels[edge];
+  };
+  auto labelOf = [&](SDG::Vertex_handle v) {
     const SDG::Site_2 site = v->site();
-    const K::Point_2 p = site.is_point() ? site.point() : site.source();
-    return owner.at(PointKey{p.x(), p.y()});
+    if (site.is_point()) {
+      const VertexRef r = where.at(PointKey{site.point().x(), site.point().y()});
+      return edgeLabel(r, r.index);
+    }
+    const VertexRef a = where.at(PointKey{site.source().x(), site.source().y()});
+    const VertexRef b = where.at(PointKey{site.target().x(), site.target().y()});
+    const int n = static_cast<int>(obstacles[a.obstacle].outline.size());
+    return edgeLabel(a, b.index == (a.index + 1) % n ? a.index : b.index);
+  };
+  auto plainSite = [](SDG::Vertex_handle v) {
+    const SDG::Site_2 site = v->site();
+    PlainSite p;
+    p.is_point = site.is_point();
+    if (p.is_point) {
+      p.a = Vec2(site.point().x(), site.point().y());
+    } else {
+      p.a = Vec2(site.source().x(), site.source().y());
+      p.b = Vec2(site.target().x(), site.target().y());
+    }
+    return p;
   };
 
-  // Voronoi vertices are constructed in floating point; near-degenerate faces on the convex
-  // hull can place them absurdly far away. The GVD lies inside the boundary rib, so a face
-  // whose vertex is outside the obstacles' bounding box is no part of it.
-  Vec2 lo = obstacles.front().outline.front(), hi = lo;
+  Vec2 box_lo = obstacles.front().outline.front(), box_hi = box_lo;
   for (const GvdObstacle& o : obstacles) {
     for (const Vec2& p : o.outline) {
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
+      box_lo = box_lo.cwiseMin(p);
+      box_hi = box_hi.cwiseMax(p);
     }
   }
-  auto outside = [&](SDG::Face_handle f) {
-    const K::Point_2 c = sdg.primal(f);
-    return !(c.x() >= lo.x() && c.x() <= hi.x() && c.y() >= lo.y() && c.y() <= hi.y());
-  };
+  const Vec2 mid = 0.5 * (box_lo + box_hi);
+  const double half_extent = 0.5 * (box_hi - box_lo).maxCoeff() + 1.0;
 
   RawGraph g;
   std::unordered_map<const void*, int> face_index;
   auto indexOf = [&](SDG::Face_handle f) {
     const auto [it, inserted] = face_index.emplace(&*f, static_cast<int>(g.position.size()));
     if (inserted) {
+      const PlainSite sites[3] = {plainSite(f->vertex(0)), plainSite(f->vertex(1)),
+                                  plainSite(f->vertex(2))};
       const K::Point_2 c = sdg.primal(f);
-      g.position.emplace_back(c.x(), c.y());
-      const SDG::Site_2 site = f->vertex(0)->site();
-      const double d2 = site.is_point() ? CGAL::squared_distance(c, site.point())
-                                        : CGAL::squared_distance(c, site.segment());
-      g.clearance.push_back(std::sqrt(d2));
-
+      Vec2 x(c.x(), c.y());
+      const double scale = 1.0 + 2.0 * half_extent;  // tolerances relative to the mine's size
+      const bool in_box = x.allFinite() && (x - mid).cwiseAbs().maxCoeff() <= half_extent;
+      if (!in_box || residual(x, sites) > 1e-6 * scale) {
+        auto empty = [&](const Vec2& p, double radius) {
+          const SDG::Vertex_handle v = sdg.nearest_neighbor(K::Point_2(p.x(), p.y()));
+          return plainSite(v).distance(p) >= radius;
+        };
+        if (!robustVertex(sites, x, empty)) {
+          // No equidistant point with an empty circle: a near-degenerate face outside the
+          // workings (the SDG covers the whole plane). Marked, then dropped with the solid.
+          x = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
+        }
+      }
+      g.position.push_back(x);
+      g.clearance.push_back(x.allFinite() ? sites[0].distance(x) : 0.0);
       g.adjacency.emplace_back();
     }
     return it->second;
@@ -161,14 +385,14 @@ RawGraph buildRawGraph(const std::vector<GvdObstacle>& obstacles) {
     const SDG::Face_handle n = f->neighbor(i);
     if (sdg.is_infinite(f) || sdg.is_infinite(n)) continue;
     const SDG::Vertex_handle v1 = f->vertex(SDG::ccw(i)), v2 = f->vertex(SDG::cw(i));
-    if (obstacleOf(v1) == obstacleOf(v2)) continue;  // two faces of one body: no GVD edge
-    if (outside(f) || outside(n)) continue;
+    if (labelOf(v1) == labelOf(v2)) continue;  // two faces of one body: no GVD edge
     const int a = indexOf(f), b = indexOf(n);
+    if (a == b) continue;
     g.adjacency[a].push_back(b);
     g.adjacency[b].push_back(a);
     g.edges.emplace_back(a, b);
     const SDG::Site_2 s1 = v1->site(), s2 = v2->site();
-    if (s1.is_point() != s2.is_point()) {
+    if (s1.is_point() != s2.is_point() && g.position[a].allFinite() && g.position[b].allFinite()) {
       const SDG::Site_2& pt = s1.is_point() ? s1 : s2;
       const SDG::Site_2& sg = s1.is_point() ? s2 : s1;
       const Vec2 focus(pt.point().x(), pt.point().y());
@@ -179,7 +403,35 @@ RawGraph buildRawGraph(const std::vector<GvdObstacle>& obstacles) {
       if (!pts.empty()) g.arcs[{lo_id, hi_id}] = std::move(pts);
     }
   }
-  return g;
+  // With labels, different obstacles can be one connected body (a fall against a pillar),
+  // and their Voronoi edges then also run inside the solid. Keep only free space.
+  std::vector<std::pair<Vec2, Vec2>> boxes;
+  for (const GvdObstacle& o : obstacles) {
+    Vec2 lo = o.outline.front(), hi = lo;
+    for (const Vec2& p : o.outline) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    boxes.emplace_back(lo, hi);
+  }
+  auto inFree = [&](const Vec2& x) {
+    for (std::size_t k = 0; k < obstacles.size(); ++k) {
+      const bool in_box = x.x() >= boxes[k].first.x() && x.y() >= boxes[k].first.y() &&
+                          x.x() <= boxes[k].second.x() && x.y() <= boxes[k].second.y();
+      if (obstacles[k].encloses) {
+        if (!in_box || !contains(obstacles[k].outline, x)) return false;
+      } else if (in_box && contains(obstacles[k].outline, x)) {
+        return false;
+      }
+    }
+    return true;
+  };
+  std::vector<bool> solid(g.position.size(), false);
+  for (std::size_t v = 0; v < g.position.size(); ++v) {
+    solid[v] = !g.position[v].allFinite() || (g.clearance[v] > 1e-6 && !inFree(g.position[v]));
+
+  }
+  return pruneContactBranches(compact(g, solid, nullptr));
 }
 
 /// Bucket grid over points for radius queries.
@@ -290,18 +542,58 @@ double clearanceAt(const std::vector<GvdObstacle>& obstacles, const Vec2& p) {
 }
 
 Topology computeTopology(const std::vector<GvdObstacle>& obstacles, const GvdSettings& settings) {
-  const RawGraph g = buildRawGraph(obstacles);
-  const int n = static_cast<int>(g.position.size());
+  const RawGraph full = buildRawGraph(obstacles);
   Topology topo;
-  topo.gvd_vertices = n;
-  for (auto [a, b] : g.edges) {
-    Vec2 prev = g.position[a];
-    for (const Vec2& p : g.between(a, b)) {
+  topo.gvd_vertices = static_cast<int>(full.position.size());
+  for (auto [a, b] : full.edges) {
+    Vec2 prev = full.position[a];
+    for (const Vec2& p : full.between(a, b)) {
       topo.gvd.push_back({prev, p});
       prev = p;
     }
-    topo.gvd.push_back({prev, g.position[b]});
+    topo.gvd.push_back({prev, full.position[b]});
   }
+
+  // Dead-end stubs: branches from a tip to their branch point. They are dead ends, not
+  // corridors: a stub does not count in a junction's degree (a roof fall turns an X into a T).
+  struct Stub {
+    DeadEnd dead_end;
+    int branch = -1;  // vertex in the reduced graph
+  };
+  std::vector<Stub> stubs;
+  RawGraph g;
+  {
+    const int nf = static_cast<int>(full.position.size());
+    std::vector<bool> removed(nf, false);
+    std::vector<int> degree(nf);
+    for (int v = 0; v < nf; ++v) degree[v] = static_cast<int>(full.adjacency[v].size());
+    std::vector<std::pair<std::vector<int>, int>> cut;  // chain, branch (old ids)
+    for (int tip = 0; tip < nf; ++tip) {
+      if (removed[tip] || full.adjacency[tip].size() != 1) continue;  // original tips only
+      std::vector<int> chain = cutBranch(full, tip, removed, degree, true);
+      const int branch = chain.size() >= 2 && !removed[chain.back()] ? chain.back() : -1;
+      cut.emplace_back(std::move(chain), branch);
+    }
+    std::vector<int> new_id;
+    g = compact(full, removed, &new_id);
+    for (const auto& [chain, branch] : cut) {
+      Stub st;
+      std::vector<Vec2> line;
+      for (std::size_t k = 0; k < chain.size(); ++k) {
+        if (k > 0) {
+          for (const Vec2& p : full.between(chain[k - 1], chain[k])) line.push_back(p);
+        }
+        line.push_back(full.position[chain[k]]);
+      }
+      st.dead_end.position = full.position[chain.front()];
+      const Vec2 out_dir = line.size() >= 2 ? line[1] - line[0] : Vec2(1, 0);
+      st.dead_end.direction = out_dir.norm() > 0 ? out_dir.normalized() : Vec2(1, 0);
+      st.dead_end.stub_length = polylineLength(line);
+      st.branch = branch >= 0 ? new_id[branch] : -1;
+      stubs.push_back(st);
+    }
+  }
+  const int n = static_cast<int>(g.position.size());
 
   // Independent cycles of the GVD graph: E - V + components.
   {
@@ -363,6 +655,28 @@ Topology computeTopology(const std::vector<GvdObstacle>& obstacles, const GvdSet
     junctions[c].position = sum / static_cast<double>(cluster_meets[c].size());
     junctions[c].radius = clearanceAt(obstacles, junctions[c].position);
     junctions[c].meet_points = static_cast<int>(cluster_meets[c].size());
+  }
+
+  // A cluster with fewer than three corridors leaving it (e.g. a T whose third corridor is a
+  // dead-end stub) is no junction: dissolve it so corridors run through it.
+  {
+    std::vector<int> exits_of(cluster_meets.size(), 0);
+    for (int u = 0; u < n; ++u) {
+      if (cluster[u] < 0) continue;
+      for (int v : g.adjacency[u]) exits_of[cluster[u]] += cluster[v] != cluster[u];
+    }
+    std::vector<int> remap(cluster_meets.size(), -1);
+    std::vector<std::vector<int>> kept_meets;
+    std::vector<Junction> kept;
+    for (std::size_t c = 0; c < cluster_meets.size(); ++c) {
+      if (exits_of[c] < 3) continue;
+      remap[c] = static_cast<int>(kept.size());
+      kept.push_back(junctions[c]);
+      kept_meets.push_back(cluster_meets[c]);
+    }
+    for (int v = 0; v < n; ++v) cluster[v] = cluster[v] >= 0 ? remap[cluster[v]] : -1;
+    junctions = std::move(kept);
+    cluster_meets = std::move(kept_meets);
   }
 
   // Corridors: walk each chain leaving a cluster until it reaches a cluster or ends.
@@ -518,6 +832,13 @@ Topology computeTopology(const std::vector<GvdObstacle>& obstacles, const GvdSet
       sorted.corridors[t] = j.corridors[idx[t]];
     }
     topo.junctions.push_back(std::move(sorted));
+  }
+  for (const Stub& st : stubs) {
+    DeadEnd d = st.dead_end;
+    d.id = static_cast<int>(topo.dead_ends.size());
+    const int c = st.branch >= 0 ? cluster[st.branch] : -1;
+    d.junction = c >= 0 ? new_id[c] : -1;
+    topo.dead_ends.push_back(d);
   }
   for (std::size_t c = 0; c < corridors.size(); ++c) {
     corridors[c].from = corridor_clusters[c].first >= 0 ? new_id[corridor_clusters[c].first] : -1;

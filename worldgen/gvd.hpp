@@ -14,11 +14,16 @@ namespace mineloop::worldgen {
 struct GvdObstacle {
   int id = 0;
   Polygon2 outline;
+  /// Optional: the solid each edge (outline[k] -> outline[k+1]) came from. Edges with
+  /// different labels are different obstacles for the GVD even within one connected body
+  /// (a roof fall against the pillars it blocks); empty means every edge is `id`.
+  std::vector<int> edge_labels;
+  bool encloses = false;  ///< free space is inside this outline (the boundary rib)
 };
 
 struct GvdSettings {
-  double bend_angle_deg = 45.0;  ///< a corridor turning more than this is a bend [deg]
-  double bend_window = 2.5;      ///< arclength over which the turn is measured [m]
+  double bend_angle_deg = 30.0;  ///< a corridor turning more than this is a bend [deg]
+  double bend_window = 3.0;      ///< arclength over which the turn is measured [m]
   /// Junction ids follow the nearest of these points (e.g. the nominal grid crossings in
   /// row-major order), then x, then y; empty means by x, then y.
   std::vector<Vec2> naming_anchors;
@@ -52,13 +57,13 @@ struct Bend {
   int corridor = -1;
 };
 
-/// A dead end: where a blocked corridor stub ends (roof fall).
+/// A dead end: where a GVD chain ends without a junction, in front of a blockage (roof fall).
 struct DeadEnd {
   int id = 0;
-  Vec2 position;         ///< on the face of the blockage [m]
-  Vec2 direction;        ///< unit vector out of the stub, towards `junction`
-  int junction = -1;     ///< junction at the open end of the stub, -1 if none found
-  double stub_length = 0.0;  ///< [m]
+  Vec2 position;             ///< the chain's last GVD vertex [m]
+  Vec2 direction;            ///< unit vector out of the stub, back along the chain
+  int junction = -1;         ///< junction at the open end of the stub
+  double stub_length = 0.0;  ///< along the GVD from the junction [m]
 };
 
 /// The GVD as drawn: every kept Voronoi edge as a segment.

@@ -3,7 +3,7 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
-#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>  // is_polygon_soup_a_polygon_mesh
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/boost/graph/helpers.h>
@@ -51,8 +51,21 @@ MeshReport checkMesh(const TriMesh& mesh, bool test_self_intersections) {
   report.polygon_mesh = PMP::is_polygon_soup_a_polygon_mesh(polygons);
   if (!report.polygon_mesh) return report;
 
+  // The soup was just checked, so build the halfedge mesh directly: the soup converter would
+  // run the same (costly) check again as its precondition.
   SurfaceMesh sm;
-  PMP::polygon_soup_to_polygon_mesh(points, polygons, sm);
+  sm.reserve(points.size(), 3 * polygons.size() / 2, polygons.size());
+  for (const Point3& p : points) sm.add_vertex(p);
+  for (const auto& polygon : polygons) {
+    const SurfaceMesh::Face_index f =
+        sm.add_face(SurfaceMesh::Vertex_index(static_cast<SurfaceMesh::size_type>(polygon[0])),
+                    SurfaceMesh::Vertex_index(static_cast<SurfaceMesh::size_type>(polygon[1])),
+                    SurfaceMesh::Vertex_index(static_cast<SurfaceMesh::size_type>(polygon[2])));
+    if (f == SurfaceMesh::null_face()) {
+      report.polygon_mesh = false;
+      return report;
+    }
+  }
   report.area = PMP::area(sm);
   report.closed = CGAL::is_closed(sm);
   if (report.closed) {

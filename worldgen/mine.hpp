@@ -37,7 +37,4 @@ Mine generateMine(const MineSettings& settings, const StressLayout& stress, std:
 /// The GVD obstacles of a plan: the boundary rib and every pillar (clutter is not topology).
 std::vector<GvdObstacle> gvdObstacles(const Plan& plan);
 
-/// Dead ends of the roof falls, each linked to the junction at the open end of its stub.
-std::vector<DeadEnd> deadEnds(const Plan& plan, const Topology& topology);
-
 }  // namespace mineloop::worldgen

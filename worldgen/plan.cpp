@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <queue>
+#include <set>
+#include <tuple>
 #include <sstream>
 #include <stdexcept>
 
@@ -54,10 +57,12 @@ Polygon2 chamferCorners(const Polygon2& polygon, Rng& rng, double max_cut) {
 /// Multi-scale rib roughness: densify each edge and displace the new vertices along the edge
 /// normal by fractal noise of the arclength. Displacement tapers to 0 at the corners, so the
 /// outline stays simple where edges meet.
-Polygon2 roughen(const Polygon2& polygon, std::uint64_t seed, const MineSettings::Roughness& r) {
+Polygon2 roughen(const Polygon2& polygon, std::vector<int>& labels, std::uint64_t seed,
+                 const MineSettings::Roughness& r) {
   if (r.amplitude <= 0.0) return polygon;  // smooth ribs: no collinear vertices to add
   const double seg = r.segment_length;
   Polygon2 out;
+  std::vector<int> out_labels;
   const std::size_t n = polygon.size();
   double s0 = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -67,8 +72,10 @@ Polygon2 roughen(const Polygon2& polygon, std::uint64_t seed, const MineSettings
     const Vec2 dir = (b - a) / len;
     const Vec2 normal(dir.y(), -dir.x());
     const int pieces = std::max(1, static_cast<int>(std::ceil(len / seg)));
-    const double taper = std::min(1.0, 0.5 * len);
+    // Fade over a few amplitudes, so neighbouring edges cannot cross at sharp corners.
+    const double taper = std::min(std::max(1.0, 4.0 * r.amplitude), 0.5 * len);
     out.push_back(a);
+    out_labels.push_back(labels[i]);
     for (int k = 1; k < pieces; ++k) {
       const double t = len * k / pieces;
       const double edge_dist = std::min(t, len - t);
@@ -78,10 +85,32 @@ Polygon2 roughen(const Polygon2& polygon, std::uint64_t seed, const MineSettings
                            ? r.amplitude * fade * fractalNoise1(seed, s0 + t, r.wavelength, r.octaves)
                            : 0.0;
       out.push_back(a + dir * t + normal * d);
+      out_labels.push_back(labels[i]);
     }
     s0 += len;
   }
+  labels = std::move(out_labels);
   return out;
+}
+
+/// The label of each edge of a ring of the free space: the solid whose outline it lies on.
+std::vector<int> labelEdges(const Polygon2& ring, const std::vector<Polygon2>& solids,
+                            const std::vector<int>& solid_labels, const Polygon2& container) {
+  std::vector<int> labels(ring.size(), 0);
+  for (std::size_t k = 0; k < ring.size(); ++k) {
+    const Vec2 mid = 0.5 * (ring[k] + ring[(k + 1) % ring.size()]);
+    double best = distanceToOutline(mid, container);
+    int label = 0;
+    for (std::size_t s = 0; s < solids.size(); ++s) {
+      const double d = distanceToOutline(mid, solids[s]);
+      if (d < best) {
+        best = d;
+        label = solid_labels[s];
+      }
+    }
+    labels[k] = label;
+  }
+  return labels;
 }
 
 struct Box {
@@ -272,17 +301,16 @@ StressLayout drawStressLayout(const MineSettings& s, std::uint64_t seed) {
   }
   // Roof falls, accepted one at a time while the corridor network stays connected.
   const CrossingGraph graph(s.rows, s.cols);
+  auto key = [](const CorridorSegment& c) { return std::make_tuple(c.axis, c.row, c.col); };
+  std::set<std::tuple<CorridorSegment::Axis, int, int>> merged_pieces;
+  for (auto [mi, mj] : out.merged) merged_pieces.insert({CorridorSegment::Axis::kAlongY, mi, mj});
+  const std::vector<CorridorSegment> segments = allSegments(s.rows, s.cols);
   auto openEdges = [&](const std::vector<CorridorSegment>& blocked) {
+    std::set<std::tuple<CorridorSegment::Axis, int, int>> closed = merged_pieces;
+    for (const CorridorSegment& b : blocked) closed.insert(key(b));
     std::vector<std::pair<int, int>> edges;
-    for (const CorridorSegment& seg : allSegments(s.rows, s.cols)) {
-      bool closed = false;
-      for (const CorridorSegment& b : blocked) {
-        closed |= b.axis == seg.axis && b.row == seg.row && b.col == seg.col;
-      }
-      for (auto [mi, mj] : out.merged) {
-        closed |= seg.axis == CorridorSegment::Axis::kAlongY && seg.row == mi && seg.col == mj;
-      }
-      if (!closed) edges.push_back(graph.ends(seg));
+    for (const CorridorSegment& seg : segments) {
+      if (!closed.count(key(seg))) edges.push_back(graph.ends(seg));
     }
     for (auto [mi, mj] : out.missing) {  // a missing pillar joins its four crossings
       edges.emplace_back(graph.node(mi, mj), graph.node(mi + 1, mj + 1));
@@ -290,11 +318,14 @@ StressLayout drawStressLayout(const MineSettings& s, std::uint64_t seed) {
     }
     return edges;
   };
-  for (const CorridorSegment& seg : allSegments(s.rows, s.cols)) {
+  for (const CorridorSegment& seg : segments) {
     if (!falls.bernoulli(s.stress.roof_fall)) continue;
     const auto [a, b] = sides(seg);
     if (hasCell(out.missing, a.first, a.second) || hasCell(out.missing, b.first, b.second)) {
       continue;  // rubble would reach into the room
+    }
+    if (hasCell(out.slivers, a.first, a.second) || hasCell(out.slivers, b.first, b.second)) {
+      continue;  // rubble reaching to a sliver's centre would poke out into the next corridor
     }
     if (seg.axis == CorridorSegment::Axis::kAlongY && hasCell(out.merged, seg.row, seg.col)) {
       continue;  // already solid
@@ -328,6 +359,20 @@ void validateNominal(const MineSettings& s) {
   if (s.entry_width < s.min_passage) {
     fail("mine.entry_width = " + fmt(s.entry_width) + " m is narrower than the vehicle needs (" +
          fmt(s.min_passage) + " m = vehicle.width + 2 x vehicle.clearance)");
+  }
+  if (s.pillar_width < s.entry_width || s.pillar_length < s.entry_width) {
+    fail("mine.pillar_width = " + fmt(s.pillar_width) + " m and mine.pillar_length = " +
+         fmt(s.pillar_length) + " m must be at least mine.entry_width = " + fmt(s.entry_width) +
+         " m (a room-and-pillar layout: pillars larger than the corridors between them)");
+  }
+  const double thin = std::max(1.0, 4.0 * s.roughness.amplitude);
+  if (s.stress.sliver_pillar > 0.0 && s.stress.sliver_width < thin) {
+    fail("mine.stress.sliver_width = " + fmt(s.stress.sliver_width) + " m is below " + fmt(thin) +
+         " m (1 m, or 4 x mine.roughness.amplitude): the rough ribs would cross");
+  }
+  if (s.stress.roof_fall > 0.0 && s.stress.fall_length < thin) {
+    fail("mine.stress.fall_length = " + fmt(s.stress.fall_length) + " m is below " + fmt(thin) +
+         " m (1 m, or 4 x mine.roughness.amplitude): the rough ribs would cross");
   }
   if (s.stress.sliver_pillar > 0.0 && s.stress.sliver_width >= s.pillar_width) {
     fail("mine.stress.sliver_width = " + fmt(s.stress.sliver_width) +
@@ -401,14 +446,15 @@ Plan generatePlan(const MineSettings& settings_in, const StressLayout& stress, s
     for (const Vec2& p : d.polygon) {
       if (!contains(container, p)) {
         throw InputError("pillar " + cellName(d.row, d.col) +
-                         " overlaps the boundary rib (mine.variation too large for "
+                         " overlaps the boundary rib (mine.variation.* too large for "
                          "mine.entry_width = " + fmt(s.entry_width) + " m)");
       }
     }
     const double to_rib = outlineDistance(d.polygon, container);
     if (to_rib < s.min_passage) {
       throw InputError("pillar " + cellName(d.row, d.col) + " leaves only " + fmt(to_rib) +
-                       " m to the boundary rib; the vehicle needs " + fmt(s.min_passage) + " m");
+                       " m to the boundary rib; the vehicle needs " + fmt(s.min_passage) +
+                       " m (raise mine.entry_width or lower mine.variation.*)");
     }
   }
   for (std::size_t a = 0; a < drafts.size(); ++a) {
@@ -417,14 +463,46 @@ Plan generatePlan(const MineSettings& settings_in, const StressLayout& stress, s
       if (std::abs(pa.row - pb.row) > 1 || std::abs(pa.col - pb.col) > 1) continue;
       if (interiorsOverlap(pa.polygon, pb.polygon)) {
         throw InputError("pillars " + cellName(pa.row, pa.col) + " and " +
-                         cellName(pb.row, pb.col) + " overlap");
+                         cellName(pb.row, pb.col) +
+                         " overlap (raise mine.entry_width or lower mine.variation.*)");
+      }
+      // Every passage between two pillars must let the vehicle through, even where a roof
+      // fall or a merge later closes it: the stub beside a fall is still driven into.
+      const bool merged_pair = pa.row == pb.row && std::abs(pa.col - pb.col) == 1 &&
+                               hasCell(stress.merged, pa.row, std::min(pa.col, pb.col));
+      const double gap = outlineDistance(pa.polygon, pb.polygon);
+      const double need = s.min_passage + 2.0 * s.roughness.amplitude;
+      if (!merged_pair && gap < need) {
+        throw InputError("pillars " + cellName(pa.row, pa.col) + " and " +
+                         cellName(pb.row, pb.col) + " leave a passage of " + fmt(gap) +
+                         " m; the vehicle needs " + fmt(s.min_passage) +
+                         " m plus twice mine.roughness.amplitude (raise mine.entry_width or "
+                         "lower mine.variation.*)");
       }
     }
   }
 
   // --- stress solids: merge bridges and roof falls -----------------------------------------
+  // Every solid carries the label of the obstacle it is for the GVD: merged pillars share one,
+  // each roof fall has its own, the container (boundary) is 0.
   std::vector<Polygon2> solids;
-  for (const PillarDraft& d : drafts) solids.push_back(d.polygon);
+  std::vector<int> solid_labels;
+  std::map<std::pair<int, int>, int> cell_label;
+  for (std::size_t k = 0; k < drafts.size(); ++k) {
+    cell_label[{drafts[k].row, drafts[k].col}] = static_cast<int>(k) + 1;
+  }
+  for (auto [i, j] : stress.merged) {
+    const auto a = cell_label.find({i, j}), b = cell_label.find({i, j + 1});
+    if (a == cell_label.end() || b == cell_label.end()) continue;  // refused below
+    const int from = b->second, to = a->second;
+    for (auto& [cell, label] : cell_label) {
+      if (label == from) label = to;
+    }
+  }
+  for (const PillarDraft& d : drafts) {
+    solids.push_back(d.polygon);
+    solid_labels.push_back(cell_label.at({d.row, d.col}));
+  }
   auto draftAt = [&](int i, int j) -> const PillarDraft* {
     for (const PillarDraft& d : drafts) {
       if (d.row == i && d.col == j) return &d;
@@ -446,6 +524,7 @@ Plan generatePlan(const MineSettings& settings_in, const StressLayout& stress, s
       bridge.push_back(plan.shear * c);
     }
     solids.push_back(bridge);
+    solid_labels.push_back(cell_label.at({i, j}));
   }
   for (const CorridorSegment& seg : stress.falls) {
     const double half = 0.5 * s.stress.fall_length;
@@ -478,6 +557,7 @@ Plan generatePlan(const MineSettings& settings_in, const StressLayout& stress, s
     }
     for (const Vec2& p : grid_poly) fall.footprint.push_back(plan.shear * p);
     solids.push_back(fall.footprint);
+    solid_labels.push_back(100000 + static_cast<int>(plan.falls.size()));
     plan.falls.push_back(std::move(fall));
   }
 
@@ -492,14 +572,20 @@ Plan generatePlan(const MineSettings& settings_in, const StressLayout& stress, s
   plan.boundary.id = 0;
   plan.boundary.kind = ObstacleKind::kBoundary;
   plan.boundary.outline = free.outer;
+  plan.boundary.edge_labels = labelEdges(free.outer, solids, solid_labels, container);
   std::vector<Obstacle> holes;
   for (const Polygon2& h : free.holes) {
     Obstacle o;
     o.outline = h;
+    o.edge_labels = labelEdges(h, solids, solid_labels, container);
     holes.push_back(std::move(o));
   }
   for (const PillarDraft& d : drafts) {
-    const Vec2 center = plan.cellCenter(d.row, d.col);
+    // The drawn pillar's centroid, which lies inside it (a sliver or an offset pillar need
+    // not cover its nominal cell centre).
+    Vec2 center = Vec2::Zero();
+    for (const Vec2& p : d.polygon) center += p;
+    center /= static_cast<double>(d.polygon.size());
     bool placed = false;
     for (Obstacle& o : holes) {
       if (contains(o.outline, center)) {
@@ -549,10 +635,13 @@ Plan generatePlan(const MineSettings& settings_in, const StressLayout& stress, s
 
   // --- multi-scale rib roughness -------------------------------------------------------------
   Rng rib_rng(seed, "worldgen.ribs");
-  plan.boundary.outline = roughen(plan.boundary.outline, rib_rng.fork(0).next(), s.roughness);
+  // Streams keyed by the obstacle's first cell, so one more stress feature elsewhere does
+  // not change every rib.
+  plan.boundary.outline =
+      roughen(plan.boundary.outline, plan.boundary.edge_labels, rib_rng.fork(0).next(), s.roughness);
   for (Obstacle& o : plan.pillars) {
-    o.outline = roughen(o.outline, rib_rng.fork(static_cast<std::uint64_t>(o.id)).next(),
-                        s.roughness);
+    const auto cell = static_cast<std::uint64_t>(o.cells.front().first * s.cols + o.cells.front().second);
+    o.outline = roughen(o.outline, o.edge_labels, rib_rng.fork(1 + cell).next(), s.roughness);
   }
 
   // --- clutter -------------------------------------------------------------------------------
@@ -695,10 +784,12 @@ Plan generatePlan(const MineSettings& settings_in, const StressLayout& stress, s
                          std::move(mounds));
 
   // The roughened outlines must still be simple polygons.
-  if (!isSimple(plan.boundary.outline)) throw std::logic_error("boundary rib self-intersects");
+  const std::string hint =
+      " after roughening: lower mine.roughness.amplitude or raise mine.roughness.corner_spall";
+  if (!isSimple(plan.boundary.outline)) throw InputError("the boundary rib self-intersects" + hint);
   for (const Obstacle& o : plan.pillars) {
     if (!isSimple(o.outline)) {
-      throw std::logic_error("rib of obstacle " + std::to_string(o.id) + " self-intersects");
+      throw InputError("the rib of obstacle " + std::to_string(o.id) + " self-intersects" + hint);
     }
   }
   return plan;

@@ -89,6 +89,11 @@ struct Obstacle {
   /// (free space is inside it); for a pillar it is the pillar (coal is inside it).
   Polygon2 outline;
   std::vector<std::pair<int, int>> cells;  ///< grid cells (row, col) it was made from
+  /// The solid each outline edge k -> k+1 came from: 0 the boundary, then one label per
+  /// pillar (merged pillars share one), then one per roof fall. The GVD treats differently
+  /// labelled edges as different obstacles, so a fall ends a corridor in a dead end
+  /// without joining the pillars it touches into one body.
+  std::vector<int> edge_labels;
 };
 
 enum class ClutterKind : std::uint8_t { kProp, kCrib, kRubble, kFallDebris };

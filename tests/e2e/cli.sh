@@ -17,7 +17,7 @@ expect_exit() {  # expect_exit CODE OUTDIR ARGS... : exit code, and OUTDIR not c
   [ -z "$out" ] || [ ! -e "$out" ] || { echo "$out was written"; return 1; }
 }
 
-for sub in "" generate run schema; do
+for sub in "" generate run scan schema; do
   check "--help $sub" expect_exit 0 "" $sub --help
 done
 
@@ -50,6 +50,24 @@ check "unknown key named" bash -c "$bin generate $work/unknown.yaml -o $work/x 2
 check "bad --set" expect_exit 2 "$work/bad-set" generate "$default" -o "$work/bad-set" --set mine.rows=-1
 check "missing file" expect_exit 2 "$work/bad-missing" generate "$work/nope.yaml" -o "$work/bad-missing"
 check "no subcommand" expect_exit 2 "" 
+
+check "negative seed" expect_exit 2 "$work/bad-seed" generate "$default" -o "$work/bad-seed" --seed -1
+printf 'mine:\n  rows: {}\n' >"$work/maprows.yaml"
+check "map for a value key" expect_exit 2 "$work/bad-maprows" generate "$work/maprows.yaml" -o "$work/bad-maprows"
+
+# Sensors: one stationary pose in the default mine (entries along y = 2.75 m).
+check "scan" expect_exit 0 "" scan "$default" --pose 20,2.75,0 -o "$work/s1"
+for f in scan2d.pcd scan2d.ply scan3d.pcd scan3d.ply scan2d.png summary.json; do
+  check "scan output $f" test -s "$work/s1/$f"
+done
+check "scan rerun" expect_exit 0 "" scan "$default" --pose 20,2.75,0 -o "$work/s2"
+check "scan same bytes" diff -r "$work/s1" "$work/s2"
+check "scan pose outside" expect_exit 2 "$work/bad-pose" scan "$default" --pose 500,3,0 -o "$work/bad-pose"
+check "scan pose in pillar" expect_exit 2 "$work/bad-pose2" scan "$default" --pose 12,14,0 -o "$work/bad-pose2"
+check "scan bad pose text" expect_exit 2 "$work/bad-pose3" scan "$default" --pose 1,2 -o "$work/bad-pose3"
+check "scan zero sigma ok" expect_exit 0 "" scan "$default" --pose 20,2.75,90 -o "$work/s3" --set sensor.range_sigma=0
+check "scan negative sigma" expect_exit 2 "$work/bad-sigma" scan "$default" --pose 20,2.75,0 -o "$work/bad-sigma" --set sensor.range_sigma=-0.01
+check "scan bad step" expect_exit 2 "$work/bad-step" scan "$default" --pose 20,2.75,0 -o "$work/bad-step" --set sensor.angular_step_deg=0.3
 
 echo "$passes passed, $fails failed"
 [ "$fails" -eq 0 ]

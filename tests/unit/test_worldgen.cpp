@@ -155,10 +155,44 @@ TEST(Topology, InteriorRoofFallTurnsTwoCrossCutsIntoTeesAndLeavesTwoDeadEnds) {
   ASSERT_EQ(mine.topology.dead_ends.size(), 2u);
   for (const DeadEnd& d : mine.topology.dead_ends) {
     ASSERT_GE(d.junction, 0);
-    EXPECT_EQ(mine.topology.junctions[d.junction].degree, 3);
-    EXPECT_GT(d.stub_length, 0.0);
+    const Junction& j = mine.topology.junctions[d.junction];
+    EXPECT_EQ(j.degree, 3);
+    // The stub runs from the junction to the fall face: about half a pillar length.
+    const double straight = (j.position - d.position).norm();
+    EXPECT_NEAR(d.stub_length, straight, 1.5);
+    EXPECT_GT(straight, 0.5 * (s.pillar_length - s.stress.fall_length) - 2.0);
+    EXPECT_LT(straight, 0.5 * (s.pillar_length - s.stress.fall_length) + s.entry_width);
+    // The dead end sits on the corridor's centre line, half an entry from both ribs.
+    EXPECT_NEAR(clearanceAt(gvdObstacles(mine.plan), d.position), 0.5 * s.entry_width, 0.6);
   }
-  EXPECT_EQ(mine.plan.pillars.size(), 8u);  // two pillars joined by the rubble
+  EXPECT_EQ(mine.plan.pillars.size(), 8u);  // two pillars and the rubble are one body
+}
+
+TEST(Topology, FarAwayRoofFallsDoNotRemoveJunctions) {
+  // A fall joins a pillar to the rib; junctions elsewhere around that pillar stay.
+  StressLayout stress;
+  stress.falls.push_back({CorridorSegment::Axis::kAlongX, -1, 1});  // below pillar (0,1)
+  const Mine mine = generate(grid(3, 3, false), 6, stress);
+  const Counts n = countJunctions(mine.topology);
+  // The bottom-rib Ts on either side of the blocked piece become corridors with a stub.
+  EXPECT_EQ(n.degree4, 4);
+  EXPECT_EQ(n.degree3, 8 - 2);
+  EXPECT_EQ(mine.topology.cycles, 9 - 1);
+  EXPECT_EQ(mine.topology.dead_ends.size(), 2u);
+}
+
+TEST(Topology, UniformAndVariedSkewedGridsKeepTheirTopology) {
+  // Near-degenerate Voronoi vertices (corners in line with a slanted rib) are recomputed in
+  // closed form; no edge may be lost.
+  for (double angle : {60.0, 70.0, 80.0, 100.0, 110.0, 120.0}) {
+    for (bool uniform : {true, false}) {
+      MineSettings s = grid(2, 3, uniform);
+      s.crosscut_angle_deg = angle;
+      const Mine mine = generate(s, 12);
+      SCOPED_TRACE(::testing::Message() << "angle " << angle << " uniform " << uniform);
+      expectGridTopology(mine.topology, 2, 3);
+    }
+  }
 }
 
 TEST(Topology, RoofFallBesideTheBoundaryJoinsAPillarToTheRib) {
@@ -197,6 +231,19 @@ TEST(Topology, MergedPillarsAreOneObstacle) {
   const Counts n = countJunctions(mine.topology);
   EXPECT_EQ(n.degree4, 2 - 1);
   EXPECT_EQ(n.degree3, 6 - 1 + 1);
+}
+
+TEST(Plan, EveryDrawnPillarIsInThePlanEvenWhenItMissesItsCellCentre) {
+  StressLayout stress;
+  for (int j = 0; j < 3; ++j) stress.slivers.emplace_back(0, j);
+  MineSettings s = grid(2, 3, false);
+  s.stress.sliver_width = 1.0;
+  s.roughness.amplitude = 0.05;
+  s.variation.position_sigma = 0.8;
+  const Mine mine = generate(s, 4, stress);
+  EXPECT_EQ(mine.plan.pillars.size(), 6u);
+  EXPECT_TRUE(mine.plan.boundary.cells.empty());
+  EXPECT_EQ(mine.topology.cycles, 6);
 }
 
 TEST(Topology, SliverPillarIsThinAndStillAnObstacle) {
@@ -297,7 +344,17 @@ TEST(Determinism, StressLayoutDrawIsSeededAndKeepsTheMineConnected) {
     EXPECT_EQ(a.falls.size(), b.falls.size());
     EXPECT_EQ(a.missing, b.missing);
     const Mine mine = generateMine(s, a, seed);  // would throw if disconnected
-    EXPECT_EQ(mine.topology.dead_ends.size(), 2 * mine.plan.falls.size());
+    // Each fall leaves a dead end in front of at least one face (two, unless the stub on
+    // one side leads nowhere else), and every dead end stands in front of a fall.
+    EXPECT_GE(mine.topology.dead_ends.size(), mine.plan.falls.size());
+    EXPECT_LE(mine.topology.dead_ends.size(), 2 * mine.plan.falls.size());
+    for (const DeadEnd& d : mine.topology.dead_ends) {
+      double nearest = 1e9;
+      for (const RoofFall& f : mine.plan.falls) {
+        for (const Vec2& face : f.faces) nearest = std::min(nearest, (face - d.position).norm());
+      }
+      EXPECT_LT(nearest, s.entry_width) << "dead end " << d.id << " seed " << seed;
+    }
   }
 }
 

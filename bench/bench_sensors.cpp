@@ -1,0 +1,91 @@
+// The LMS-200 model against a bare Embree loop on the same rays, on the bruceton mesh.
+// Run in Release: build/bin/mineloop_bench --benchmark_filter=Sensor
+#include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
+
+#include <memory>
+
+#include "sensors/lms200.hpp"
+#include "sensors/raycast_scene.hpp"
+#include "worldgen/mine.hpp"
+
+namespace {
+
+using namespace mineloop;
+
+struct Fixture {
+  worldgen::Mine mine;
+  std::unique_ptr<sensors::RaycastScene> scene;
+  Eigen::Isometry3d T_world_vehicle = Eigen::Isometry3d::Identity();
+  sensors::LaserSettings laser;  // defaults: every noise on, 0.5 deg, 3 sub-rays per beam
+  std::vector<sensors::Ray> rays;  // exactly the rays the model casts for one 3D sweep
+};
+
+const Fixture& fixture() {
+  static const Fixture f = [] {
+    Fixture x;
+    worldgen::MineSettings s;  // bruceton: 2 x 5 pillars of 18 x 24 m, 6 m entries
+    x.mine = worldgen::generateMine(s, 2006);
+    x.scene = std::make_unique<sensors::RaycastScene>(x.mine.mesh);
+    const Vec2 at = x.mine.topology.junctions.at(5).position;  // an X
+    x.T_world_vehicle.translation() = Eigen::Vector3d(at.x(), at.y(), x.mine.plan.terrain.floorZ(at));
+    x.laser.T_vehicle_mount.translation() = Eigen::Vector3d(0.9, 0.0, 0.85);
+    // The same rays, built as the model builds them (centre ray and two sub-rays).
+    const sensors::LaserSettings& L = x.laser;
+    const Eigen::Isometry3d T = x.T_world_vehicle * L.T_vehicle_mount;
+    const double deg = 3.14159265358979323846 / 180.0;
+    const double off = std::tan(0.7 * 0.5 * L.noise.beam_divergence_deg * deg);
+    for (int line = 0; line < L.tiltSteps(); ++line) {
+      const double t = (L.tilt_min_deg + line * L.tilt_step_deg) * deg;
+      for (int i = 0; i < L.beams(); ++i) {
+        const double b = (-0.5 * L.fov_deg + i * L.angular_step_deg) * deg;
+        const Eigen::Vector3d d(std::cos(b) * std::cos(t), std::sin(b), std::cos(b) * std::sin(t));
+        const Eigen::Vector3d side(-std::sin(b) * std::cos(t), std::cos(b), -std::sin(b) * std::sin(t));
+        for (double k : {0.0, 1.0, -1.0}) {
+          x.rays.push_back({T.translation().cast<float>(),
+                            (T.linear() * (d + k * off * side).normalized()).cast<float>(),
+                            static_cast<float>(1.05 * L.max_range)});
+        }
+      }
+    }
+    return x;
+  }();
+  return f;
+}
+
+void BM_Sensor_BareEmbreeLoop(benchmark::State& state) {
+  const Fixture& f = fixture();
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, state.range(0));
+  std::vector<sensors::RayHit> hits;
+  for (auto _ : state) {
+    if (state.range(0) == 1) {
+      f.scene->castPackets(f.rays, hits);
+    } else {
+      f.scene->castParallel(f.rays, hits);
+    }
+    benchmark::DoNotOptimize(hits.data());
+  }
+  state.counters["rays_per_s"] = benchmark::Counter(
+      static_cast<double>(f.rays.size()) * state.iterations(), benchmark::Counter::kIsRate);
+}
+
+void BM_Sensor_FullModel3dSweep(benchmark::State& state) {
+  const Fixture& f = fixture();
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, state.range(0));
+  const sensors::Lms200 laser(f.laser);
+  std::uint64_t stream = 0;
+  std::size_t returns = 0;
+  for (auto _ : state) {
+    const sensors::LaserScan scan = laser.scan3d(*f.scene, f.T_world_vehicle, 1, stream++);
+    returns = scan.returns.size();
+    benchmark::DoNotOptimize(scan.returns.data());
+  }
+  state.counters["beams"] = static_cast<double>(returns);
+  state.counters["rays_per_s"] = benchmark::Counter(
+      static_cast<double>(f.rays.size()) * state.iterations(), benchmark::Counter::kIsRate);
+}
+
+BENCHMARK(BM_Sensor_BareEmbreeLoop)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Sensor_FullModel3dSweep)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace

@@ -1,0 +1,26 @@
+#pragma once
+/// Point clouds as PCD 0.7 (binary), the format PCL reads: named float columns.
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace mineloop {
+
+/// Columns of equal length; the first three are conventionally x, y, z.
+struct CloudColumns {
+  std::vector<std::string> names;
+  std::vector<std::vector<float>> columns;
+  std::size_t size() const { return columns.empty() ? 0 : columns.front().size(); }
+};
+
+/// Binary PCD with one FLOAT (4-byte) field per column. Throws std::invalid_argument when the
+/// columns differ in length.
+std::string encodePcd(const CloudColumns& cloud);
+
+/// Reads back what encodePcd writes (binary, float fields). Throws InputError when corrupt.
+CloudColumns decodePcd(std::string_view bytes);
+
+/// ASCII PLY of the x, y, z columns (and any others as float properties).
+std::string encodePointPly(const CloudColumns& cloud);
+
+}  // namespace mineloop

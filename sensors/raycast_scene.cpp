@@ -1,0 +1,187 @@
+#include "sensors/raycast_scene.hpp"
+
+#include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <stdexcept>
+#include <string>
+
+namespace mineloop::sensors {
+namespace {
+
+[[noreturn]] void throwEmbree(RTCDevice device, const char* what) {
+  const RTCError code = device ? rtcGetDeviceError(device) : RTC_ERROR_UNKNOWN;
+  throw std::runtime_error(std::string("Embree: ") + what + " failed (error " +
+                           std::to_string(static_cast<int>(code)) + ")");
+}
+
+void onEmbreeError(void* user, RTCError code, const char* message) {
+  // Called on the failing thread; remember the first message, the call site throws.
+  auto* first = static_cast<std::string*>(user);
+  if (first->empty() && code != RTC_ERROR_NONE) *first = message ? message : "unknown";
+}
+
+}  // namespace
+
+struct RaycastScene::Impl {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  std::size_t triangles = 0;
+  std::string error;
+
+  ~Impl() {
+    if (scene) rtcReleaseScene(scene);
+    if (device) rtcReleaseDevice(device);
+  }
+
+  void check(const char* what) const {
+    if (rtcGetDeviceError(device) != RTC_ERROR_NONE || !error.empty()) {
+      throw std::runtime_error(std::string("Embree: ") + what + ": " + error);
+    }
+  }
+
+  RayHit finish(float tfar, unsigned prim, float nx, float ny, float nz,
+                const Eigen::Vector3f& dir) const {
+    RayHit h;
+    if (prim == RTC_INVALID_GEOMETRY_ID) return h;
+    h.range = tfar;
+    h.primitive = prim;
+    Eigen::Vector3f n(nx, ny, nz);
+    n.normalize();
+    if (n.dot(dir) > 0.0f) n = -n;  // face the sensor
+    h.normal = n;
+    return h;
+  }
+};
+
+RaycastScene::RaycastScene(const TriMesh& mesh, const RaycastSceneSettings& settings)
+    : impl_(std::make_unique<Impl>()) {
+  if (mesh.triangles.empty()) throw std::invalid_argument("RaycastScene: empty mesh");
+  const std::string config =
+      settings.build_threads > 0 ? "threads=" + std::to_string(settings.build_threads) : "";
+  impl_->device = rtcNewDevice(config.empty() ? nullptr : config.c_str());
+  if (!impl_->device) throwEmbree(nullptr, "rtcNewDevice");
+  rtcSetDeviceErrorFunction(impl_->device, onEmbreeError, &impl_->error);
+  impl_->scene = rtcNewScene(impl_->device);
+  rtcSetSceneFlags(impl_->scene, settings.robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
+  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+
+  RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  // rtcSetNewGeometryBuffer pads the buffers as Embree needs (DEPENDENCIES.md, trap 6).
+  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
+      geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.vertices.size()));
+  auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+      geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), mesh.triangles.size()));
+  if (!vertices || !indices) {
+    rtcReleaseGeometry(geom);
+    impl_->check("rtcSetNewGeometryBuffer");
+  }
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    for (int k = 0; k < 3; ++k) vertices[3 * i + k] = static_cast<float>(mesh.vertices[i][k]);
+  }
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    for (int k = 0; k < 3; ++k) {
+      const int v = mesh.triangles[t][k];
+      if (v < 0 || static_cast<std::size_t>(v) >= mesh.vertices.size()) {
+        rtcReleaseGeometry(geom);
+        throw std::invalid_argument("RaycastScene: triangle " + std::to_string(t) +
+                                    " has an out-of-range vertex index");
+      }
+      indices[3 * t + k] = static_cast<unsigned>(v);
+    }
+  }
+  rtcCommitGeometry(geom);
+  rtcAttachGeometry(impl_->scene, geom);
+  rtcReleaseGeometry(geom);
+  rtcCommitScene(impl_->scene);
+  impl_->check("scene build");
+  impl_->triangles = mesh.triangles.size();
+}
+
+RaycastScene::~RaycastScene() = default;
+RaycastScene::RaycastScene(RaycastScene&&) noexcept = default;
+RaycastScene& RaycastScene::operator=(RaycastScene&&) noexcept = default;
+
+std::size_t RaycastScene::triangles() const { return impl_->triangles; }
+
+RayHit RaycastScene::cast(const Ray& ray) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRayHit rh;
+  rh.ray.org_x = ray.origin.x();
+  rh.ray.org_y = ray.origin.y();
+  rh.ray.org_z = ray.origin.z();
+  rh.ray.dir_x = ray.direction.x();
+  rh.ray.dir_y = ray.direction.y();
+  rh.ray.dir_z = ray.direction.z();
+  rh.ray.tnear = 0.0f;
+  rh.ray.tfar = ray.max_range;
+  rh.ray.mask = 0xFFFFFFFFu;
+  rh.ray.time = 0.0f;
+  rh.ray.flags = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(impl_->scene, &context, &rh);
+  const unsigned prim = rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? RTC_INVALID_GEOMETRY_ID
+                                                                  : rh.hit.primID;
+  return impl_->finish(rh.ray.tfar, prim, rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z, ray.direction);
+}
+
+void RaycastScene::castPackets(const std::vector<Ray>& rays, std::vector<RayHit>& hits) const {
+  hits.resize(rays.size());
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  alignas(64) RTCRayHit16 packet;
+  alignas(64) int valid[16];
+  for (std::size_t base = 0; base < rays.size(); base += 16) {
+    const std::size_t n = std::min<std::size_t>(16, rays.size() - base);
+    for (std::size_t k = 0; k < 16; ++k) {
+      const bool on = k < n;
+      valid[k] = on ? -1 : 0;
+      const Ray& r = rays[base + (on ? k : 0)];
+      packet.ray.org_x[k] = r.origin.x();
+      packet.ray.org_y[k] = r.origin.y();
+      packet.ray.org_z[k] = r.origin.z();
+      packet.ray.dir_x[k] = r.direction.x();
+      packet.ray.dir_y[k] = r.direction.y();
+      packet.ray.dir_z[k] = r.direction.z();
+      packet.ray.tnear[k] = 0.0f;
+      packet.ray.tfar[k] = r.max_range;
+      packet.ray.mask[k] = 0xFFFFFFFFu;
+      packet.ray.time[k] = 0.0f;
+      packet.ray.flags[k] = 0;
+      packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+      packet.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect16(valid, impl_->scene, &context, &packet);
+    for (std::size_t k = 0; k < n; ++k) {
+      const unsigned prim = packet.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID
+                                ? RTC_INVALID_GEOMETRY_ID
+                                : packet.hit.primID[k];
+      hits[base + k] = impl_->finish(packet.ray.tfar[k], prim, packet.hit.Ng_x[k],
+                                     packet.hit.Ng_y[k], packet.hit.Ng_z[k],
+                                     rays[base + k].direction);
+    }
+  }
+}
+
+void RaycastScene::castParallel(const std::vector<Ray>& rays, std::vector<RayHit>& hits) const {
+  hits.resize(rays.size());
+  constexpr std::size_t kChunk = 1024;  // multiple of 16
+  const std::size_t chunks = (rays.size() + kChunk - 1) / kChunk;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, chunks), [&](const auto& range) {
+    std::vector<Ray> part;
+    std::vector<RayHit> out;
+    for (std::size_t c = range.begin(); c != range.end(); ++c) {
+      const std::size_t lo = c * kChunk, hi = std::min(rays.size(), lo + kChunk);
+      part.assign(rays.begin() + static_cast<std::ptrdiff_t>(lo),
+                  rays.begin() + static_cast<std::ptrdiff_t>(hi));
+      castPackets(part, out);
+      std::copy(out.begin(), out.end(), hits.begin() + static_cast<std::ptrdiff_t>(lo));
+    }
+  });
+}
+
+}  // namespace mineloop::sensors
