@@ -69,6 +69,14 @@ double Rng::normal() {
 
 double Rng::normal(double mean, double sigma) { return mean + sigma * normal(); }
 
+void Rng::normalPair(double& a, double& b) {
+  double u1 = uniform();
+  while (u1 <= 0.0) u1 = uniform();
+  const double r = std::sqrt(-2.0 * std::log(u1)), t = 2.0 * std::numbers::pi * uniform();
+  a = r * std::cos(t);
+  b = r * std::sin(t);
+}
+
 bool Rng::bernoulli(double p) { return uniform() < p; }
 
 std::uint64_t Rng::below(std::uint64_t n) {

@@ -22,6 +22,8 @@ class Rng {
   double uniform(double lo, double hi);      ///< [lo, hi)
   double normal();                           ///< standard normal (Box-Muller)
   double normal(double mean, double sigma);
+  /// Two independent standard normals from one Box-Muller draw (half the cost of two calls).
+  void normalPair(double& a, double& b);
   bool bernoulli(double p);
   std::uint64_t below(std::uint64_t n);      ///< uniform integer in [0, n)
 

@@ -80,6 +80,13 @@ LaserScan Lms200::scan3d(const RaycastScene& scene, const Eigen::Isometry3d& T_w
 LaserScan Lms200::scanLines(const RaycastScene& scene, const Eigen::Isometry3d& T_world_vehicle,
                             const std::vector<double>& tilts_deg, std::uint64_t seed,
                             std::uint64_t stream, bool parallel) const {
+  return scanLinesMoving(
+      scene, [&](double) { return T_world_vehicle; }, tilts_deg, seed, stream, parallel);
+}
+
+LaserScan Lms200::scanLinesMoving(const RaycastScene& scene, const VehiclePath& T_world_vehicle_at,
+                                  const std::vector<double>& tilts_deg, std::uint64_t seed,
+                                  std::uint64_t stream, bool parallel) const {
   const LaserSettings& s = settings_;
   const LaserNoise& noise = s.noise;
   LaserScan scan;
@@ -88,13 +95,20 @@ LaserScan Lms200::scanLines(const RaycastScene& scene, const Eigen::Isometry3d& 
   const std::size_t total = static_cast<std::size_t>(scan.lines) * scan.beams;
   scan.returns.resize(total);
 
-  const Eigen::Isometry3d T_world_mount = T_world_vehicle * s.T_vehicle_mount;
-  const Eigen::Vector3f origin = T_world_mount.translation().cast<float>();
-  const Eigen::Matrix3d R_world_mount = T_world_mount.linear();
+  const double period = s.scanPeriod();
+  // The platform may move during a sweep: each line is cast from the pose at the middle of
+  // its 180 deg half turn (a quarter period after the line starts).
+  std::vector<Eigen::Vector3f> line_origin(scan.lines);
+  std::vector<Eigen::Matrix3d> line_R(scan.lines);
+  for (int l = 0; l < scan.lines; ++l) {
+    const Eigen::Isometry3d T_world_mount =
+        T_world_vehicle_at((l + 0.25) * period) * s.T_vehicle_mount;
+    line_origin[l] = T_world_mount.translation().cast<float>();
+    line_R[l] = T_world_mount.linear();
+  }
   const Rng scan_rng = Rng(seed, "sensors.lms200").fork(stream);
   const int sub = noise.divergence_rays;
   const double half_cone = 0.5 * noise.beam_divergence_deg * kDeg;
-  const double period = s.scanPeriod();
 
   // Per-beam and per-line trigonometry, once per scan.
   std::vector<double> cos_beam(scan.beams), sin_beam(scan.beams), cos_tilt(scan.lines),
@@ -111,45 +125,59 @@ LaserScan Lms200::scanLines(const RaycastScene& scene, const Eigen::Isometry3d& 
   const double sub_offset = std::tan(0.7 * half_cone);
   const double jitter_sigma = noise.angular_jitter_deg * kDeg;
 
+  std::vector<double> phase_cos(sub, 0.0), phase_sin(sub, 0.0);
+  for (int k = 1; k < sub; ++k) {
+    const double phase = sub == 3 ? (k == 1 ? 0.0 : std::numbers::pi)
+                                  : 2.0 * std::numbers::pi * (k - 1) / (sub - 1);
+    phase_cos[k] = std::cos(phase);
+    phase_sin[k] = sub == 3 ? 0.0 : std::sin(phase);
+  }
+
+  // One random stream per fixed chunk of beams: the same numbers whatever the thread count.
+  constexpr std::size_t kChunk = 256;
   auto simulate = [&](std::size_t lo, std::size_t hi) {
+    Rng rng = scan_rng.fork(lo / kChunk);
     std::vector<Ray> rays;
     rays.reserve((hi - lo) * sub);
     std::vector<Eigen::Vector3d> nominal(hi - lo);
-    std::vector<Rng> rngs;
-    rngs.reserve(hi - lo);
+    std::vector<double> range_z(hi - lo);  // standard normal for each beam's range noise
     for (std::size_t b = lo; b < hi; ++b) {
       const int line = static_cast<int>(b / scan.beams), i = static_cast<int>(b % scan.beams);
-      Rng rng = scan_rng.fork(b);
+      const Eigen::Matrix3d& R_world_mount = line_R[line];
+      const Eigen::Vector3f& origin = line_origin[line];
       const double cb = cos_beam[i], sb = sin_beam[i], ct = cos_tilt[line], st = sin_tilt[line];
       nominal[b - lo] = Eigen::Vector3d(cb * ct, sb, cb * st);
       // Direction of increasing beam angle, in the tilted scan plane.
       const Eigen::Vector3d in_plane(-sb * ct, cb, -sb * st);
       // Angular jitter (small angle: a step along the scan plane).
-      const double jitter = jitter_sigma > 0.0 ? rng.normal(0.0, jitter_sigma) : 0.0;
+      double z_jitter = 0.0;
+      rng.normalPair(z_jitter, range_z[b - lo]);
+      const double jitter = jitter_sigma * z_jitter;
       const Eigen::Vector3d d = (nominal[b - lo] + jitter * in_plane).normalized();
       // Sub-rays across the beam cone: along the scan plane for 3 rays (what makes mixed
       // pixels at pillar edges), on a ring for more.
-      const Eigen::Vector3d across = d.cross(in_plane).normalized();
-      const Eigen::Vector3f d_world = (R_world_mount * d).cast<float>();
+      const Eigen::Vector3d across = sub > 3 ? d.cross(in_plane).normalized() : Eigen::Vector3d::Zero();
       const float tmax = static_cast<float>(1.05 * s.max_range);
+      const Eigen::Vector3f d_world = (R_world_mount * d).cast<float>();
       rays.push_back({origin, d_world, tmax});
-      for (int k = 1; k < sub; ++k) {
-        Eigen::Vector3d dk = d;
-        if (half_cone > 0.0) {
-          const double phase = sub == 3 ? (k == 1 ? 0.0 : std::numbers::pi)
-                                        : 2.0 * std::numbers::pi * (k - 1) / (sub - 1);
-          dk = (d + sub_offset * (std::cos(phase) * in_plane + std::sin(phase) * across))
-                   .normalized();
+      if (sub > 1) {
+        // Sub-ray offsets rotate with the beam: build them in the world frame directly.
+        const Eigen::Vector3f p_world = (R_world_mount * in_plane).cast<float>() * static_cast<float>(sub_offset);
+        const Eigen::Vector3f a_world = (R_world_mount * across).cast<float>() * static_cast<float>(sub_offset);
+        for (int k = 1; k < sub; ++k) {
+          const Eigen::Vector3f dk =
+              half_cone > 0.0 ? (d_world + static_cast<float>(phase_cos[k]) * p_world +
+                                 static_cast<float>(phase_sin[k]) * a_world)
+                                    .normalized()
+                              : d_world;
+          rays.push_back({origin, dk, tmax});
         }
-        rays.push_back({origin, (R_world_mount * dk).cast<float>(), tmax});
       }
-      rngs.push_back(rng);
     }
     std::vector<RayHit> hits;
     scene.castPackets(rays, hits);
     for (std::size_t b = lo; b < hi; ++b) {
       const int line = static_cast<int>(b / scan.beams), i = static_cast<int>(b % scan.beams);
-      Rng& rng = rngs[b - lo];
       LaserReturn& out = scan.returns[b];
       out.beam_deg = static_cast<float>(-0.5 * s.fov_deg + i * s.angular_step_deg);
       out.tilt_deg = static_cast<float>(tilts_deg[line]);
@@ -207,8 +235,11 @@ LaserScan Lms200::scanLines(const RaycastScene& scene, const Eigen::Isometry3d& 
         out.flags |= LaserReturn::kDust;
       }
       const double sigma = noise.range_sigma + noise.range_sigma_per_m * range;
-      if (sigma > 0.0) range += rng.normal(0.0, sigma);
-      if (s.range_resolution > 0.0) range = std::round(range / s.range_resolution) * s.range_resolution;
+      range += sigma * range_z[b - lo];
+      if (s.range_resolution > 0.0 && range > 0.0) {
+        range = static_cast<double>(static_cast<std::int64_t>(range / s.range_resolution + 0.5)) *
+                s.range_resolution;
+      }
       if (range > s.max_range || range < s.min_range) continue;
       out.range = static_cast<float>(range);
       out.point_mount = (range * nominal[b - lo]).cast<float>();
@@ -216,7 +247,6 @@ LaserScan Lms200::scanLines(const RaycastScene& scene, const Eigen::Isometry3d& 
     }
   };
 
-  constexpr std::size_t kChunk = 256;
   const std::size_t chunks = (total + kChunk - 1) / kChunk;
   auto runChunk = [&](std::size_t c) { simulate(c * kChunk, std::min(total, (c + 1) * kChunk)); };
   if (parallel) {

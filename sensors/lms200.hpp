@@ -4,6 +4,7 @@
 /// real unit in a coal mine. Figures and their sources: sensors/README.md.
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "sensors/raycast_scene.hpp"
@@ -81,6 +82,16 @@ class Lms200 {
   /// A 3D sweep over the tilt range from a stationary vehicle (static sweep).
   LaserScan scan3d(const RaycastScene& scene, const Eigen::Isometry3d& T_world_vehicle,
                    std::uint64_t seed, std::uint64_t stream) const;
+
+  /// The vehicle's pose as a function of time since the start of the scan [s].
+  using VehiclePath = std::function<Eigen::Isometry3d(double)>;
+
+  /// Lines at the given tilts from a moving vehicle: each line is cast from the pose at its
+  /// own time (line k starts at k * scanPeriod()). Points are in the vehicle frame of their
+  /// line's time.
+  LaserScan scanLinesMoving(const RaycastScene& scene, const VehiclePath& T_world_vehicle_at,
+                            const std::vector<double>& tilts_deg, std::uint64_t seed,
+                            std::uint64_t stream, bool parallel = true) const;
 
   /// Lines at the given tilts; `parallel` spreads beams over TBB threads (same result).
   LaserScan scanLines(const RaycastScene& scene, const Eigen::Isometry3d& T_world_vehicle,

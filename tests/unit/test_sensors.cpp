@@ -285,6 +285,32 @@ TEST(Lms200, SameSeedSameScanWhateverTheThreads) {
   EXPECT_GT(differ, 1000);
 }
 
+TEST(Lms200, SweepFromAMovingPlatformUsesEachLinesPose) {
+  // Driving at 1 m/s towards a wall 10 m ahead: line k sees the wall (k + 1/4) T closer.
+  const Eigen::Vector3d lo(-30, -30, -30), hi(10, 30, 30);
+  const RaycastScene scene(box(lo, hi));
+  LaserSettings s = noiseFree();
+  const Lms200 laser(s);
+  const double v = 1.0, period = s.scanPeriod();
+  std::vector<double> tilts;
+  for (int k = 0; k < 21; ++k) tilts.push_back(-10.0 + k);
+  const LaserScan scan = laser.scanLinesMoving(
+      scene, [&](double t) { return pose(v * t, 0, 0, 0); }, tilts, 1, 0);
+  for (int line = 0; line < scan.lines; ++line) {
+    const LaserReturn& centre = scan.returns[line * scan.beams + scan.beams / 2];
+    const double x_vehicle = v * (line + 0.25) * period;
+    const double t = centre.tilt_deg * kPi / 180.0;
+    EXPECT_NEAR(centre.range, (10.0 - x_vehicle) / std::cos(t), 1e-3) << line;
+  }
+  // A stationary sweep is the moving one with a constant pose.
+  const LaserScan still = laser.scanLines(scene, pose(0, 0, 0, 0), tilts, 1, 0);
+  const LaserScan same = laser.scanLinesMoving(scene, [&](double) { return pose(0, 0, 0, 0); },
+                                               tilts, 1, 0);
+  for (std::size_t k = 0; k < still.returns.size(); ++k) {
+    EXPECT_EQ(still.returns[k].range, same.returns[k].range);
+  }
+}
+
 TEST(Lms200, BadSettingsAreRefused) {
   LaserSettings s;
   s.angular_step_deg = 0.3;
