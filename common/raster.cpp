@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <stdexcept>
@@ -235,8 +234,11 @@ struct PngErrorState {
 [[noreturn]] void onPngError(png_structp png, png_const_charp message) {
   auto* state = static_cast<PngErrorState*>(png_get_error_ptr(png));
   if (state != nullptr) {
-    std::snprintf(state->message, sizeof(state->message), "%s",
-                  message != nullptr ? message : "unknown libpng error");
+    // Bounded copy into the fixed buffer (formats nothing, prints nothing).
+    const char* text = message != nullptr ? message : "unknown libpng error";
+    std::size_t n = 0;
+    for (; n + 1 < sizeof(state->message) && text[n] != '\0'; ++n) state->message[n] = text[n];
+    state->message[n] = '\0';
   }
   png_longjmp(png, 1);
 }
