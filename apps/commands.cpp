@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <numbers>
 #include <sstream>
 
 #include "apps/map_figure.hpp"
@@ -42,24 +43,11 @@ worldgen::Mine generateForScenario(const Scenario& scenario) {
 
 GenerateResult runGenerate(const Scenario& scenario) {
   GenerateResult r;
+  r.mine = generateForScenario(scenario);
+  const worldgen::GenerationTiming& t = r.mine.timing;
+  r.timing = {{"plan", t.plan}, {"topology", t.topology}, {"mesh", t.mesh},
+              {"mesh_check", t.mesh_check}};
   Stopwatch clock;
-  const worldgen::StressLayout stress = worldgen::drawStressLayout(scenario.mine, scenario.seed);
-  r.mine.stress = stress;
-  r.mine.plan = worldgen::generatePlan(scenario.mine, stress, scenario.seed);
-  r.timing["plan"] = clock.lap();
-  worldgen::GvdSettings gvd;
-  for (int i = 0; i <= scenario.mine.rows; ++i) {
-    for (int j = 0; j <= scenario.mine.cols; ++j) {
-      gvd.naming_anchors.push_back(r.mine.plan.crossingCenter(i, j));
-    }
-  }
-  r.mine.topology = worldgen::computeTopology(worldgen::gvdObstacles(r.mine.plan), gvd);
-  r.timing["topology"] = clock.lap();
-  r.mine.mesh = worldgen::buildMineMesh(worldgen::freeSpace(r.mine.plan), r.mine.plan.terrain,
-                                        scenario.mesh);
-  r.timing["mesh"] = clock.lap();
-  r.mine.mesh_report = worldgen::checkMesh(r.mine.mesh, false);
-  r.timing["mesh_check"] = clock.lap();
   const worldgen::MeshReport& m = r.mine.mesh_report;
   if (!m.polygon_mesh || !m.closed || !m.outward_oriented) {
     throw std::logic_error("generated mesh is not closed, manifold and outward oriented");
@@ -137,7 +125,7 @@ ScanResult runScan(const Scenario& scenario, double x, double y, double yaw_deg)
   Eigen::Isometry3d T_world_vehicle = Eigen::Isometry3d::Identity();
   T_world_vehicle.translation() = Eigen::Vector3d(x, y, plan.terrain.floorZ(xy));
   T_world_vehicle.linear() =
-      Eigen::AngleAxisd(yaw_deg * 3.14159265358979323846 / 180.0, Eigen::Vector3d::UnitZ())
+      Eigen::AngleAxisd(yaw_deg * std::numbers::pi / 180.0, Eigen::Vector3d::UnitZ())
           .toRotationMatrix();
 
   const sensors::RaycastScene scene(r.mine.mesh);
@@ -169,8 +157,8 @@ ScanResult runScan(const Scenario& scenario, double x, double y, double yaw_deg)
     drawLine(canvas.image, vehicle_px, px, Rgb{250, 200, 220}, 1.0);
     fillCircle(canvas.image, px, 1.5, colour);
   }
-  const Vec2 heading(std::cos(yaw_deg * 3.14159265358979323846 / 180.0),
-                     -std::sin(yaw_deg * 3.14159265358979323846 / 180.0));
+  const Vec2 heading(std::cos(yaw_deg * std::numbers::pi / 180.0),
+                     -std::sin(yaw_deg * std::numbers::pi / 180.0));
   fillCircle(canvas.image, vehicle_px, 5.0, Rgb{20, 20, 20});
   drawLine(canvas.image, vehicle_px, vehicle_px + heading * 18.0, Rgb{20, 20, 20}, 3.0);
   r.files.add("scan2d.png", encodePng(canvas.image));

@@ -7,6 +7,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <set>
 #include <sstream>
 
@@ -292,7 +293,7 @@ sensors::LaserSettings SensorSettings::at(const LaserMount& mount) const {
   sensors::LaserSettings out = laser;
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.translation() = Eigen::Vector3d(mount.x, mount.y, mount.z);
-  T.linear() = Eigen::AngleAxisd(mount.yaw_deg * 3.14159265358979323846 / 180.0,
+  T.linear() = Eigen::AngleAxisd(mount.yaw_deg * std::numbers::pi / 180.0,
                                  Eigen::Vector3d::UnitZ())
                    .toRotationMatrix();
   out.T_vehicle_mount = T;

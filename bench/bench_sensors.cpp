@@ -4,6 +4,7 @@
 #include <tbb/global_control.h>
 
 #include <memory>
+#include <numbers>
 
 #include "sensors/lms200.hpp"
 #include "sensors/raycast_scene.hpp"
@@ -33,7 +34,7 @@ const Fixture& fixture() {
     // The same rays, built as the model builds them (centre ray and two sub-rays).
     const sensors::LaserSettings& L = x.laser;
     const Eigen::Isometry3d T = x.T_world_vehicle * L.T_vehicle_mount;
-    const double deg = 3.14159265358979323846 / 180.0;
+    const double deg = std::numbers::pi / 180.0;
     const double off = std::tan(0.7 * 0.5 * L.noise.beam_divergence_deg * deg);
     for (int line = 0; line < L.tiltSteps(); ++line) {
       const double t = (L.tilt_min_deg + line * L.tilt_step_deg) * deg;

@@ -1,5 +1,7 @@
 #include "worldgen/mine.hpp"
 
+#include <chrono>
+
 
 namespace mineloop::worldgen {
 
@@ -16,9 +18,15 @@ Mine generateMine(const MineSettings& settings, std::uint64_t seed, const Genera
 
 Mine generateMine(const MineSettings& settings, const StressLayout& stress, std::uint64_t seed,
                   const GenerateOptions& options) {
+  using Clock = std::chrono::steady_clock;
+  auto since = [](Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  };
   Mine mine;
   mine.stress = stress;
+  auto t0 = Clock::now();
   mine.plan = generatePlan(settings, stress, seed);
+  mine.timing.plan = since(t0);
   GvdSettings gvd = options.gvd;
   if (gvd.naming_anchors.empty()) {
     for (int i = 0; i <= mine.plan.settings.rows; ++i) {
@@ -27,9 +35,15 @@ Mine generateMine(const MineSettings& settings, const StressLayout& stress, std:
       }
     }
   }
+  t0 = Clock::now();
   mine.topology = computeTopology(gvdObstacles(mine.plan), gvd);
+  mine.timing.topology = since(t0);
+  t0 = Clock::now();
   mine.mesh = buildMineMesh(freeSpace(mine.plan), mine.plan.terrain, options.mesh);
+  mine.timing.mesh = since(t0);
+  t0 = Clock::now();
   mine.mesh_report = checkMesh(mine.mesh, options.check_self_intersections);
+  mine.timing.mesh_check = since(t0);
   return mine;
 }
 

@@ -11,12 +11,18 @@
 
 namespace mineloop::worldgen {
 
+/// Wall time of each generation step [s] (for reports; not part of any output file).
+struct GenerationTiming {
+  double plan = 0.0, topology = 0.0, mesh = 0.0, mesh_check = 0.0;
+};
+
 struct Mine {
   Plan plan;
   StressLayout stress;
   Topology topology;   ///< ground truth: for grading only, never for matching
   TriMesh mesh;
   MeshReport mesh_report;
+  GenerationTiming timing;
 };
 
 struct GenerateOptions {
