@@ -3,9 +3,13 @@
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
+#include <fstream>
 #include <memory>
 #include <numbers>
+#include <sstream>
 
+#include "apps/commands.hpp"
+#include "apps/scenario.hpp"
 #include "sensors/lms200.hpp"
 #include "sensors/raycast_scene.hpp"
 #include "worldgen/mine.hpp"
@@ -18,19 +22,25 @@ struct Fixture {
   worldgen::Mine mine;
   std::unique_ptr<sensors::RaycastScene> scene;
   Eigen::Isometry3d T_world_vehicle = Eigen::Isometry3d::Identity();
-  sensors::LaserSettings laser;  // defaults: every noise on, 0.5 deg, 3 sub-rays per beam
+  sensors::LaserSettings
+      laser;  // the front laser of the scenario: every noise on, 0.5 deg, 3 sub-rays
   std::vector<sensors::Ray> rays;  // exactly the rays the model casts for one 3D sweep
 };
 
 const Fixture& fixture() {
   static const Fixture f = [] {
     Fixture x;
-    worldgen::MineSettings s;  // bruceton: 2 x 5 pillars of 18 x 24 m, 6 m entries
-    x.mine = worldgen::generateMine(s, 2006);
+    // scenarios/bruceton.yaml itself: 2 x 5 pillars of 18 x 24 m, 6 m entries, seed 2006.
+    std::ifstream in(MINELOOP_SOURCE_DIR "/scenarios/bruceton.yaml");
+    std::stringstream text;
+    text << in.rdbuf();
+    const app::Scenario scenario = app::parseScenario(text.str(), "scenarios/bruceton.yaml");
+    x.mine = app::generateForScenario(scenario);
+    x.laser = scenario.sensor.at(scenario.sensor.front);
     x.scene = std::make_unique<sensors::RaycastScene>(x.mine.mesh);
     const Vec2 at = x.mine.topology.junctions.at(5).position;  // an X
-    x.T_world_vehicle.translation() = Eigen::Vector3d(at.x(), at.y(), x.mine.plan.terrain.floorZ(at));
-    x.laser.T_vehicle_mount.translation() = Eigen::Vector3d(0.9, 0.0, 0.85);
+    x.T_world_vehicle.translation() =
+        Eigen::Vector3d(at.x(), at.y(), x.mine.plan.terrain.floorZ(at));
     // The same rays, built as the model builds them (centre ray and two sub-rays).
     const sensors::LaserSettings& L = x.laser;
     const Eigen::Isometry3d T = x.T_world_vehicle * L.T_vehicle_mount;
@@ -41,7 +51,8 @@ const Fixture& fixture() {
       for (int i = 0; i < L.beams(); ++i) {
         const double b = (-0.5 * L.fov_deg + i * L.angular_step_deg) * deg;
         const Eigen::Vector3d d(std::cos(b) * std::cos(t), std::sin(b), std::cos(b) * std::sin(t));
-        const Eigen::Vector3d side(-std::sin(b) * std::cos(t), std::cos(b), -std::sin(b) * std::sin(t));
+        const Eigen::Vector3d side(-std::sin(b) * std::cos(t), std::cos(b),
+                                   -std::sin(b) * std::sin(t));
         for (double k : {0.0, 1.0, -1.0}) {
           x.rays.push_back({T.translation().cast<float>(),
                             (T.linear() * (d + k * off * side).normalized()).cast<float>(),

@@ -1,5 +1,6 @@
 #include "common/rng.hpp"
 
+#include <Eigen/Core>
 #include <cmath>
 #include <numbers>
 
@@ -12,8 +13,6 @@ std::uint64_t splitmix64(std::uint64_t& x) {
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
   return z ^ (z >> 31);
 }
-
-std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
 
 }  // namespace
 
@@ -43,21 +42,9 @@ Rng Rng::fork(std::uint64_t index) const {
   return Rng(state);
 }
 
-std::uint64_t Rng::next() {
-  const std::uint64_t result = rotl(s_[1] * 5, 7) * 9;
-  const std::uint64_t t = s_[1] << 17;
-  s_[2] ^= s_[0];
-  s_[3] ^= s_[1];
-  s_[1] ^= s_[2];
-  s_[0] ^= s_[3];
-  s_[2] ^= t;
-  s_[3] = rotl(s_[3], 45);
-  return result;
+double Rng::uniform(double lo, double hi) {
+  return lo + (hi - lo) * uniform();
 }
-
-double Rng::uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-
-double Rng::uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
 
 double Rng::normal() {
   // Box-Muller; one value per call keeps the stream position independent of parity.
@@ -67,7 +54,9 @@ double Rng::normal() {
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
 }
 
-double Rng::normal(double mean, double sigma) { return mean + sigma * normal(); }
+double Rng::normal(double mean, double sigma) {
+  return mean + sigma * normal();
+}
 
 void Rng::normalPair(double& a, double& b) {
   double u1 = uniform();
@@ -77,7 +66,22 @@ void Rng::normalPair(double& a, double& b) {
   b = r * std::sin(t);
 }
 
-bool Rng::bernoulli(double p) { return uniform() < p; }
+void Rng::normals(float* out, std::size_t n) {
+  // Box-Muller on 24-bit uniforms, the transcendentals evaluated by Eigen's SIMD kernels.
+  const std::size_t pairs = (n + 1) / 2;
+  Eigen::ArrayXf u1(pairs), u2(pairs);
+  for (std::size_t k = 0; k < pairs; ++k) {
+    u1[k] = static_cast<float>((next() >> 40) + 1) * 0x1.0p-24f;  // (0, 1]
+    u2[k] = static_cast<float>(next() >> 40) * 0x1.0p-24f;        // [0, 1)
+  }
+  const Eigen::ArrayXf radius = (-2.0f * u1.log()).sqrt();
+  const Eigen::ArrayXf angle = (2.0f * std::numbers::pi_v<float>)*u2;
+  const Eigen::ArrayXf a = radius * angle.cos(), b = radius * angle.sin();
+  for (std::size_t k = 0; k < pairs; ++k) {
+    out[2 * k] = a[k];
+    if (2 * k + 1 < n) out[2 * k + 1] = b[k];
+  }
+}
 
 std::uint64_t Rng::below(std::uint64_t n) {
   // Lemire's nearly-divisionless method is not needed at our rates; plain rejection.

@@ -48,8 +48,10 @@ void validate(const LaserSettings& s) {
   if (!(s.max_range > s.min_range && s.min_range >= 0.0)) {
     fail("sensor.max_range must exceed sensor.min_range >= 0");
   }
-  if (!(s.tilt_step_deg > 0.0)) fail("sensor.tilt_step_deg = " + str(s.tilt_step_deg) + " must be > 0");
-  if (!(s.tilt_max_deg >= s.tilt_min_deg)) fail("sensor.tilt_max_deg must be >= sensor.tilt_min_deg");
+  if (!(s.tilt_step_deg > 0.0))
+    fail("sensor.tilt_step_deg = " + str(s.tilt_step_deg) + " must be > 0");
+  if (!(s.tilt_max_deg >= s.tilt_min_deg))
+    fail("sensor.tilt_max_deg must be >= sensor.tilt_min_deg");
   const LaserNoise& n = s.noise;
   if (n.range_sigma < 0.0) fail("sensor.range_sigma = " + str(n.range_sigma) + " must be >= 0");
   if (n.range_sigma_per_m < 0.0 || n.angular_jitter_deg < 0.0 || n.beam_divergence_deg < 0.0) {
@@ -61,7 +63,9 @@ void validate(const LaserSettings& s) {
   if (n.divergence_rays < 1) fail("sensor.divergence_rays must be >= 1");
 }
 
-Lms200::Lms200(LaserSettings settings) : settings_(std::move(settings)) { validate(settings_); }
+Lms200::Lms200(LaserSettings settings) : settings_(std::move(settings)) {
+  validate(settings_);
+}
 
 LaserScan Lms200::scan2d(const RaycastScene& scene, const Eigen::Isometry3d& T_world_vehicle,
                          std::uint64_t seed, std::uint64_t stream) const {
@@ -97,153 +101,184 @@ LaserScan Lms200::scanLinesMoving(const RaycastScene& scene, const VehiclePath& 
 
   const double period = s.scanPeriod();
   // The platform may move during a sweep: each line is cast from the pose at the middle of
-  // its 180 deg half turn (a quarter period after the line starts).
-  std::vector<Eigen::Vector3f> line_origin(scan.lines);
-  std::vector<Eigen::Matrix3d> line_R(scan.lines);
+  // its 180 deg half turn (a quarter period after the line starts). Per line, in the world
+  // frame: the origin, the tilted scan plane's axes u (beam 0 deg) and v (beam +90 deg), and
+  // its normal w = u x v. A beam at angle b points along cos(b) u + sin(b) v.
+  struct Line {
+    Eigen::Vector3f origin, u, v, w;
+    float tilt_deg, time;
+    float cos_tilt, sin_tilt;  ///< for points in the mount frame
+  };
+  std::vector<Line> lines(scan.lines);
   for (int l = 0; l < scan.lines; ++l) {
     const Eigen::Isometry3d T_world_mount =
         T_world_vehicle_at((l + 0.25) * period) * s.T_vehicle_mount;
-    line_origin[l] = T_world_mount.translation().cast<float>();
-    line_R[l] = T_world_mount.linear();
+    const double tilt = tilts_deg[l] * kDeg;
+    const Eigen::Vector3d u =
+        T_world_mount.linear() * Eigen::Vector3d(std::cos(tilt), 0.0, std::sin(tilt));
+    const Eigen::Vector3d v = T_world_mount.linear().col(1);
+    lines[l] = {T_world_mount.translation().cast<float>(),
+                u.cast<float>(),
+                v.cast<float>(),
+                u.cross(v).cast<float>(),
+                static_cast<float>(tilts_deg[l]),
+                static_cast<float>(l * period),
+                static_cast<float>(std::cos(tilt)),
+                static_cast<float>(std::sin(tilt))};
+  }
+  std::vector<float> cos_beam(scan.beams), sin_beam(scan.beams), beam_deg(scan.beams),
+      beam_time(scan.beams);
+  for (int i = 0; i < scan.beams; ++i) {
+    const double deg = -0.5 * s.fov_deg + i * s.angular_step_deg;
+    cos_beam[i] = static_cast<float>(std::cos(deg * kDeg));
+    sin_beam[i] = static_cast<float>(std::sin(deg * kDeg));
+    beam_deg[i] = static_cast<float>(deg);
+    beam_time[i] = static_cast<float>(0.5 * period * i / std::max(1, scan.beams - 1));
   }
   const Rng scan_rng = Rng(seed, "sensors.lms200").fork(stream);
   const int sub = noise.divergence_rays;
   const double half_cone = 0.5 * noise.beam_divergence_deg * kDeg;
-
-  // Per-beam and per-line trigonometry, once per scan.
-  std::vector<double> cos_beam(scan.beams), sin_beam(scan.beams), cos_tilt(scan.lines),
-      sin_tilt(scan.lines);
-  for (int i = 0; i < scan.beams; ++i) {
-    const double beam = (-0.5 * s.fov_deg + i * s.angular_step_deg) * kDeg;
-    cos_beam[i] = std::cos(beam);
-    sin_beam[i] = std::sin(beam);
-  }
-  for (int l = 0; l < scan.lines; ++l) {
-    cos_tilt[l] = std::cos(tilts_deg[l] * kDeg);
-    sin_tilt[l] = std::sin(tilts_deg[l] * kDeg);
-  }
-  const double sub_offset = std::tan(0.7 * half_cone);
-  const double jitter_sigma = noise.angular_jitter_deg * kDeg;
-
-  std::vector<double> phase_cos(sub, 0.0), phase_sin(sub, 0.0);
+  // Sub-rays across the beam cone: along the scan plane for 3 rays (what makes mixed pixels
+  // at pillar edges), on a ring for more. Offsets are (along v-ish, along w) per sub-ray.
+  const float sub_offset = half_cone > 0.0 ? static_cast<float>(std::tan(0.7 * half_cone)) : 0.0f;
+  std::vector<float> sub_p(sub, 0.0f), sub_a(sub, 0.0f);
   for (int k = 1; k < sub; ++k) {
-    const double phase = sub == 3 ? (k == 1 ? 0.0 : std::numbers::pi)
-                                  : 2.0 * std::numbers::pi * (k - 1) / (sub - 1);
-    phase_cos[k] = std::cos(phase);
-    phase_sin[k] = sub == 3 ? 0.0 : std::sin(phase);
+    const double phase =
+        sub == 3 ? (k == 1 ? 0.0 : std::numbers::pi) : 2.0 * std::numbers::pi * (k - 1) / (sub - 1);
+    sub_p[k] = sub_offset * static_cast<float>(std::cos(phase));
+    sub_a[k] = sub == 3 ? 0.0f : sub_offset * static_cast<float>(std::sin(phase));
   }
+  const double jitter_sigma = noise.angular_jitter_deg * kDeg;
+  const float tmax = static_cast<float>(1.05 * s.max_range);
+  const double inv_max_range = 1.0 / s.max_range;
+  const double inv_resolution = s.range_resolution > 0.0 ? 1.0 / s.range_resolution : 0.0;
+  const Eigen::Matrix3f R_vehicle_mount = s.T_vehicle_mount.linear().cast<float>();
+  const Eigen::Vector3f t_vehicle_mount = s.T_vehicle_mount.translation().cast<float>();
+  // One uniform decides dropout (u < p_drop) and dust (u in the top dust * (1 - p_drop)):
+  // the same probabilities as two independent draws, with one draw.
+  const double dust = noise.dust;
 
   // One random stream per fixed chunk of beams: the same numbers whatever the thread count.
   constexpr std::size_t kChunk = 256;
   auto simulate = [&](std::size_t lo, std::size_t hi) {
     Rng rng = scan_rng.fork(lo / kChunk);
-    std::vector<Ray> rays;
-    rays.reserve((hi - lo) * sub);
-    std::vector<Eigen::Vector3d> nominal(hi - lo);
-    std::vector<double> range_z(hi - lo);  // standard normal for each beam's range noise
-    for (std::size_t b = lo; b < hi; ++b) {
-      const int line = static_cast<int>(b / scan.beams), i = static_cast<int>(b % scan.beams);
-      const Eigen::Matrix3d& R_world_mount = line_R[line];
-      const Eigen::Vector3f& origin = line_origin[line];
-      const double cb = cos_beam[i], sb = sin_beam[i], ct = cos_tilt[line], st = sin_tilt[line];
-      nominal[b - lo] = Eigen::Vector3d(cb * ct, sb, cb * st);
-      // Direction of increasing beam angle, in the tilted scan plane.
-      const Eigen::Vector3d in_plane(-sb * ct, cb, -sb * st);
+    const std::size_t n = hi - lo;
+    std::vector<Ray> rays(n * sub);
+    // Two standard normals per beam, drawn in bulk: angular jitter, then range noise.
+    std::vector<float> z(2 * n);
+    rng.normals(z.data(), z.size());
+    const float* range_z = z.data() + n;
+    // Directions first, then one vectorised normalisation of all of them.
+    Eigen::ArrayXf norm2(n * sub);
+    int line = static_cast<int>(lo / scan.beams), i = static_cast<int>(lo % scan.beams);
+    for (std::size_t j = 0; j < n; ++j) {
+      const Line& L = lines[line];
+      const float cb = cos_beam[i], sb = sin_beam[i];
+      const Eigen::Vector3f nominal = cb * L.u + sb * L.v;
+      const Eigen::Vector3f in_plane = cb * L.v - sb * L.u;  // direction of increasing angle
       // Angular jitter (small angle: a step along the scan plane).
-      double z_jitter = 0.0;
-      rng.normalPair(z_jitter, range_z[b - lo]);
-      const double jitter = jitter_sigma * z_jitter;
-      const Eigen::Vector3d d = (nominal[b - lo] + jitter * in_plane).normalized();
-      // Sub-rays across the beam cone: along the scan plane for 3 rays (what makes mixed
-      // pixels at pillar edges), on a ring for more.
-      const Eigen::Vector3d across = sub > 3 ? d.cross(in_plane).normalized() : Eigen::Vector3d::Zero();
-      const float tmax = static_cast<float>(1.05 * s.max_range);
-      const Eigen::Vector3f d_world = (R_world_mount * d).cast<float>();
-      rays.push_back({origin, d_world, tmax});
-      if (sub > 1) {
-        // Sub-ray offsets rotate with the beam: build them in the world frame directly.
-        const Eigen::Vector3f p_world = (R_world_mount * in_plane).cast<float>() * static_cast<float>(sub_offset);
-        const Eigen::Vector3f a_world = (R_world_mount * across).cast<float>() * static_cast<float>(sub_offset);
-        for (int k = 1; k < sub; ++k) {
-          const Eigen::Vector3f dk =
-              half_cone > 0.0 ? (d_world + static_cast<float>(phase_cos[k]) * p_world +
-                                 static_cast<float>(phase_sin[k]) * a_world)
-                                    .normalized()
-                              : d_world;
-          rays.push_back({origin, dk, tmax});
-        }
+      const float jitter = static_cast<float>(jitter_sigma) * z[j];
+      const Eigen::Vector3f d = nominal + jitter * in_plane;
+      Ray* r = &rays[j * sub];
+      r[0] = {L.origin, d, tmax};
+      norm2[static_cast<Eigen::Index>(j * sub)] = d.squaredNorm();
+      for (int k = 1; k < sub; ++k) {
+        r[k] = {L.origin, d + sub_p[k] * in_plane + sub_a[k] * L.w, tmax};
+        norm2[static_cast<Eigen::Index>(j * sub + k)] = r[k].direction.squaredNorm();
+      }
+      if (++i == scan.beams) {
+        i = 0;
+        ++line;
       }
     }
+    // sqrt and division are exact IEEE operations (rsqrt approximations differ between CPUs).
+    const Eigen::ArrayXf inv_norm = norm2.sqrt().inverse();
+    for (std::size_t k = 0; k < rays.size(); ++k)
+      rays[k].direction *= inv_norm[static_cast<Eigen::Index>(k)];
     std::vector<RayHit> hits;
     scene.castPackets(rays, hits);
-    for (std::size_t b = lo; b < hi; ++b) {
-      const int line = static_cast<int>(b / scan.beams), i = static_cast<int>(b % scan.beams);
-      LaserReturn& out = scan.returns[b];
-      out.beam_deg = static_cast<float>(-0.5 * s.fov_deg + i * s.angular_step_deg);
-      out.tilt_deg = static_cast<float>(tilts_deg[line]);
-      out.time = static_cast<float>(line * period +
-                                    0.5 * period * i / std::max(1, scan.beams - 1));
-      const RayHit* c = &hits[(b - lo) * sub];
+    line = static_cast<int>(lo / scan.beams);
+    i = static_cast<int>(lo % scan.beams);
+    for (std::size_t j = 0; j < n; ++j) {
+      LaserReturn& out = scan.returns[lo + j];
+      const Line& L = lines[line];
+      const int beam = i;
+      if (++i == scan.beams) {
+        i = 0;
+        ++line;
+      }
+      out.beam_deg = beam_deg[beam];
+      out.tilt_deg = L.tilt_deg;
+      out.time = L.time + beam_time[beam];
+      const RayHit* c = &hits[j * sub];
+      const Ray* r = &rays[j * sub];
       out.primitive = c[0].primitive;
-      double nearest = 1e30, farthest = -1.0, wsum = 0.0, wr = 0.0;
-      int n_hit = 0;
-      const RayHit* first_hit = nullptr;
+      float nearest = RayHit::kNoHit, farthest = -1.0f;
+      int first = -1;
       for (int k = 0; k < sub; ++k) {
         if (!c[k].hit()) continue;
-        if (!first_hit) first_hit = &c[k];
-        const double r = c[k].range;
-        nearest = std::min(nearest, r);
-        farthest = std::max(farthest, r);
-        const double w = 1.0 / std::max(r * r, 1e-6);  // near surfaces return more light
-        wsum += w;
-        wr += w * r;
-        ++n_hit;
+        if (first < 0) first = k;
+        nearest = std::min(nearest, c[k].range);
+        farthest = std::max(farthest, c[k].range);
       }
-      if (n_hit == 0) continue;  // nothing within range
+      if (first < 0) continue;  // nothing within range
       double range = c[0].hit() ? c[0].range : nearest;
       if (sub > 1 && farthest - nearest > noise.mixed_pixel_gap) {
         // Is the spread one surface seen obliquely, or a depth edge inside the beam? Predict
         // each sub-ray's range on the plane of the first hit.
-        const int ref = static_cast<int>(first_hit - c);
-        const Eigen::Vector3f& n_ref = first_hit->normal;
-        const Eigen::Vector3f p_ref = rays[(b - lo) * sub + ref].direction * first_hit->range;
+        const Eigen::Vector3f& n_ref = c[first].normal;
+        const float plane = n_ref.dot(r[first].direction) * c[first].range;
         bool edge = false;
         for (int k = 0; k < sub && !edge; ++k) {
           if (!c[k].hit()) continue;
-          const Eigen::Vector3f& dk = rays[(b - lo) * sub + k].direction;
-          const float denom = n_ref.dot(dk);
-          const double predicted = std::abs(denom) > 1e-6f ? n_ref.dot(p_ref) / denom : 1e30;
+          const float denom = n_ref.dot(r[k].direction);
+          const double predicted = std::abs(denom) > 1e-6f ? plane / denom : 1e30;
           edge = std::abs(predicted - c[k].range) > noise.mixed_pixel_gap;
         }
         if (edge) {
-          // Mixed pixel: the beam straddles a depth edge; the LMS-200 reports a blend.
+          // Mixed pixel: the beam straddles a depth edge; the LMS-200 reports a blend
+          // weighted by returned light, which falls off with the square of range.
+          double wsum = 0.0, wr = 0.0;
+          for (int k = 0; k < sub; ++k) {
+            if (!c[k].hit()) continue;
+            const double rk = c[k].range, w = 1.0 / std::max(rk * rk, 1e-6);
+            wsum += w;
+            wr += w * rk;
+          }
           range = wr / wsum;
           out.flags |= LaserReturn::kMixed;
         }
       }
-      const Eigen::Vector3f ray_dir = rays[(b - lo) * sub].direction;
-      const double cos_inc = std::abs(static_cast<double>(first_hit->normal.dot(ray_dir)));
-      const double p_drop = noise.dropout +
-                            noise.dropout_incidence * (1.0 - cos_inc) * (1.0 - cos_inc) +
-                            noise.dropout_range * (range / s.max_range) * (range / s.max_range);
-      if (p_drop > 0.0 && rng.bernoulli(std::min(1.0, p_drop))) {
-        out.flags |= LaserReturn::kDropout;
-        continue;
-      }
-      if (noise.dust > 0.0 && rng.bernoulli(noise.dust)) {
-        range = rng.uniform(s.min_range, std::max(s.min_range, std::min(noise.dust_max_range, range)));
-        out.flags |= LaserReturn::kDust;
+      const double cos_inc = std::abs(static_cast<double>(c[first].normal.dot(r[0].direction)));
+      const double range_frac = range * inv_max_range;
+      const double p_drop = std::min(
+          1.0, noise.dropout + noise.dropout_incidence * (1.0 - cos_inc) * (1.0 - cos_inc) +
+                   noise.dropout_range * range_frac * range_frac);
+      if (p_drop > 0.0 || dust > 0.0) {
+        const double u = rng.uniform();
+        if (u < p_drop) {
+          out.flags |= LaserReturn::kDropout;
+          continue;
+        }
+        if (u >= 1.0 - dust * (1.0 - p_drop)) {
+          range = rng.uniform(s.min_range,
+                              std::max(s.min_range, std::min(noise.dust_max_range, range)));
+          out.flags |= LaserReturn::kDust;
+        }
       }
       const double sigma = noise.range_sigma + noise.range_sigma_per_m * range;
-      range += sigma * range_z[b - lo];
-      if (s.range_resolution > 0.0 && range > 0.0) {
-        range = static_cast<double>(static_cast<std::int64_t>(range / s.range_resolution + 0.5)) *
+      range += sigma * range_z[j];
+      if (inv_resolution > 0.0 && range > 0.0) {
+        range = static_cast<double>(static_cast<std::int64_t>(range * inv_resolution + 0.5)) *
                 s.range_resolution;
       }
       if (range > s.max_range || range < s.min_range) continue;
       out.range = static_cast<float>(range);
-      out.point_mount = (range * nominal[b - lo]).cast<float>();
-      out.point_vehicle = (s.T_vehicle_mount * (range * nominal[b - lo])).cast<float>();
+      // The point lies along the nominal beam: the jitter is the sensor's error.
+      const float rf = out.range;
+      const float cb = cos_beam[beam], sb = sin_beam[beam];
+      out.point_mount = rf * Eigen::Vector3f(cb * L.cos_tilt, sb, cb * L.sin_tilt);
+      out.point_vehicle = R_vehicle_mount * out.point_mount + t_vehicle_mount;
     }
   };
 

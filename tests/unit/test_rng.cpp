@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "common/rng.hpp"
 
@@ -53,6 +54,32 @@ TEST(Rng, DistributionMomentsMatchWithinSamplingError) {
   EXPECT_NEAR(std::sqrt(var_n), 0.5, 5 * 0.5 / std::sqrt(2.0 * n));
   EXPECT_NEAR(hits / double(n), 0.3, 5 * std::sqrt(0.3 * 0.7 / n));
   for (int i = 0; i < 1000; ++i) EXPECT_LT(r.below(7), 7u);
+}
+
+TEST(Rng, BulkNormalsAreStandardAndUncorrelated) {
+  Rng r(2, "test.pairs");
+  const int n = 200000;
+  std::vector<float> z(2 * n + 1);  // odd: the last pair is cut in half
+  r.normals(z.data(), z.size());
+  double sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
+  int beyond2 = 0;
+  for (int i = 0; i < n; ++i) {
+    const double a = z[2 * i], b = z[2 * i + 1];
+    sa += a;
+    sb += b;
+    saa += a * a;
+    sbb += b * b;
+    sab += a * b;
+    beyond2 += std::abs(a) > 2.0;
+  }
+  const double se = 5.0 / std::sqrt(n);  // 5 standard errors of a unit-variance mean
+  EXPECT_NEAR(sa / n, 0.0, se);
+  EXPECT_NEAR(sb / n, 0.0, se);
+  EXPECT_NEAR(saa / n, 1.0, 5.0 * std::sqrt(2.0 / n));
+  EXPECT_NEAR(sbb / n, 1.0, 5.0 * std::sqrt(2.0 / n));
+  EXPECT_NEAR(sab / n, 0.0, se);
+  // The tails of a normal, not just its moments: P(|z| > 2) = 0.0455.
+  EXPECT_NEAR(beyond2 / double(n), 0.0455, 5.0 * std::sqrt(0.0455 * 0.9545 / n));
 }
 
 }  // namespace

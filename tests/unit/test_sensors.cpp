@@ -17,9 +17,11 @@ constexpr double kPi = std::numbers::pi;
 TriMesh box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   TriMesh m;
   for (int k = 0; k < 8; ++k) {
-    m.vertices.emplace_back(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(), k & 4 ? hi.z() : lo.z());
+    m.vertices.emplace_back(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(),
+                            k & 4 ? hi.z() : lo.z());
   }
-  const int faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  const int faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                           {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
   for (const auto& f : faces) {
     m.triangles.emplace_back(f[0], f[1], f[2]);
     m.triangles.emplace_back(f[0], f[2], f[3]);
@@ -112,7 +114,9 @@ TEST(Lms200, BoxRoomRangesMatchTheAnalyticDistances) {
     const double exact = boxRange(T_world_mount.translation(), dir_world, lo, hi);
     worst = std::max(worst, std::abs(r.range - exact));
     // The vehicle-frame point is the mount-frame point moved by the mount pose.
-    EXPECT_LT((r.point_vehicle.cast<double>() - s.T_vehicle_mount * r.point_mount.cast<double>()).norm(), 1e-4);
+    EXPECT_LT(
+        (r.point_vehicle.cast<double>() - s.T_vehicle_mount * r.point_mount.cast<double>()).norm(),
+        1e-4);
   }
   EXPECT_LT(worst, 1e-3);
 }
@@ -213,6 +217,29 @@ TEST(Lms200, RangeNoiseAndDropoutMatchTheirSettings) {
   EXPECT_NEAR(rate, 0.1, 5 * std::sqrt(0.1 * 0.9 / total));
 }
 
+TEST(Lms200, DustReturnsAreShortAndAsFrequentAsConfigured) {
+  const RaycastScene scene(box(Eigen::Vector3d(-8, -8, -3), Eigen::Vector3d(8, 8, 3)));
+  LaserSettings s = noiseFree();
+  s.noise.dropout = 0.1;
+  s.noise.dust = 0.05;
+  s.noise.dust_max_range = 2.0;
+  const LaserScan scan = Lms200(s).scan3d(scene, pose(0, 0, 0, 0), 11, 0);
+  std::size_t total = 0, dust = 0, dropped = 0;
+  for (const LaserReturn& r : scan.returns) {
+    ++total;
+    dropped += (r.flags & LaserReturn::kDropout) != 0;
+    if (!(r.flags & LaserReturn::kDust)) continue;
+    ++dust;
+    EXPECT_FALSE(r.flags & LaserReturn::kDropout);
+    EXPECT_GE(r.range, s.min_range);
+    EXPECT_LE(r.range, 2.0f);
+  }
+  // A dropped beam returns nothing, dust included: P(dust) = 0.05 (1 - 0.1).
+  const double p = 0.05 * 0.9;
+  EXPECT_NEAR(static_cast<double>(dust) / total, p, 5 * std::sqrt(p * (1 - p) / total));
+  EXPECT_NEAR(static_cast<double>(dropped) / total, 0.1, 5 * std::sqrt(0.1 * 0.9 / total));
+}
+
 TEST(Lms200, DropoutGrowsWithIncidenceAngle) {
   // A long corridor seen along its axis: the walls are hit at grazing angles.
   const RaycastScene scene(box(Eigen::Vector3d(-40, -1.5, -1), Eigen::Vector3d(40, 1.5, 2)));
@@ -259,9 +286,9 @@ TEST(Lms200, MixedPixelsAppearOnlyAtDepthDiscontinuities) {
   }
   EXPECT_GE(mixed, 2);
   // A plain wall: no depth edge, no mixed pixel.
-  const LaserScan wall = Lms200(s).scan2d(RaycastScene(box(Eigen::Vector3d(-20, -20, -5),
-                                                           Eigen::Vector3d(10, 20, 5))),
-                                          pose(0, 0, 0, 0), 1, 0);
+  const LaserScan wall =
+      Lms200(s).scan2d(RaycastScene(box(Eigen::Vector3d(-20, -20, -5), Eigen::Vector3d(10, 20, 5))),
+                       pose(0, 0, 0, 0), 1, 0);
   for (const LaserReturn& r : wall.returns) EXPECT_FALSE(r.flags & LaserReturn::kMixed);
 }
 
@@ -304,8 +331,8 @@ TEST(Lms200, SweepFromAMovingPlatformUsesEachLinesPose) {
   }
   // A stationary sweep is the moving one with a constant pose.
   const LaserScan still = laser.scanLines(scene, pose(0, 0, 0, 0), tilts, 1, 0);
-  const LaserScan same = laser.scanLinesMoving(scene, [&](double) { return pose(0, 0, 0, 0); },
-                                               tilts, 1, 0);
+  const LaserScan same = laser.scanLinesMoving(
+      scene, [&](double) { return pose(0, 0, 0, 0); }, tilts, 1, 0);
   for (std::size_t k = 0; k < still.returns.size(); ++k) {
     EXPECT_EQ(still.returns[k].range, same.returns[k].range);
   }
