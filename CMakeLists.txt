@@ -57,6 +57,7 @@ target_compile_definitions(mineloop_cgal INTERFACE CGAL_DISABLE_ROUNDING_MATH_CH
 add_subdirectory(common)
 add_subdirectory(worldgen)
 add_subdirectory(sensors)
+add_subdirectory(robot)
 add_subdirectory(apps)
 
 if(MINELOOP_BUILD_TESTS)

@@ -14,7 +14,7 @@ build: deps
 
 demo: build
 	@build/bin/mineloop run scenarios/default.yaml -o out/default
-	@echo "demo: output written to out/default (open out/default/map.png)"
+	@echo "demo: output written to out/default (open out/default/map.png and out/default/survey.png)"
 
 test: build test-sanitize
 	@ctest --preset release -j $(JOBS)

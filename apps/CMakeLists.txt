@@ -5,9 +5,10 @@ add_library(mineloop_app
   plan_json.cpp
   map_figure.cpp
   commands.cpp
+  survey_files.cpp
 )
 target_link_libraries(mineloop_app
-  PUBLIC mineloop_worldgen mineloop_sensors nlohmann_json::nlohmann_json
+  PUBLIC mineloop_worldgen mineloop_sensors mineloop_robot nlohmann_json::nlohmann_json
   PRIVATE mineloop_warnings yaml-cpp)
 
 add_executable(mineloop main.cpp)

@@ -8,8 +8,14 @@
 #include <map>
 #include <optional>
 
+#include <unistd.h>
+
+#include <chrono>
+
 #include "apps/commands.hpp"
+#include "apps/plan_json.hpp"
 #include "apps/scenario.hpp"
+#include "apps/survey_files.hpp"
 #include "common/error.hpp"
 
 namespace {
@@ -29,7 +35,9 @@ struct Common {
 };
 
 void addCommon(CLI::App* cmd, Common& c) {
-  cmd->add_option("scenario", c.scenario, "Scenario YAML file")->required()->check(CLI::ExistingFile);
+  cmd->add_option("scenario", c.scenario, "Scenario YAML file")
+      ->required()
+      ->check(CLI::ExistingFile);
   cmd->add_option("-o,--out", c.out_dir, "Output directory")->required();
   cmd->add_option("--seed", c.seed, "Override the scenario's seed");
   cmd->add_option("--set", c.sets, "Override a scenario key: --set key.path=value (repeatable)")
@@ -44,8 +52,9 @@ int generate(const Common& c) {
   const auto& t = r.mine.topology;
   std::map<int, int> by_degree;
   for (const auto& j : t.junctions) by_degree[j.degree]++;
-  std::cout << "generated '" << scenario.name << "' (seed " << scenario.seed << "): "
-            << r.mine.plan.pillars.size() << " pillars, " << t.junctions.size() << " junctions (";
+  std::cout << "generated '" << scenario.name << "' (seed " << scenario.seed
+            << "): " << r.mine.plan.pillars.size() << " pillars, " << t.junctions.size()
+            << " junctions (";
   bool first = true;
   for (auto [d, n] : by_degree) {
     std::cout << (first ? "" : ", ") << n << " of degree " << d;
@@ -64,7 +73,8 @@ int scan(const Common& c, const std::string& pose_text) {
   double x = 0, y = 0, yaw = 0;
   char extra = 0;
   if (std::sscanf(pose_text.c_str(), "%lf,%lf,%lf%c", &x, &y, &yaw, &extra) != 3) {
-    throw mineloop::InputError("--pose '" + pose_text + "': expected x,y,yaw (metres, metres, degrees)");
+    throw mineloop::InputError("--pose '" + pose_text +
+                               "': expected x,y,yaw (metres, metres, degrees)");
   }
   const Scenario scenario = loadScenarioFile(c.scenario, c.sets, c.checkedSeed());
   ScanResult r = runScan(scenario, x, y, yaw);
@@ -74,29 +84,91 @@ int scan(const Common& c, const std::string& pose_text) {
     for (const auto& ret : s.returns) n += ret.valid();
     return n;
   };
-  std::cout << "scanned at (" << x << ", " << y << ", " << yaw << " deg): 2D " << count(r.scan2d_front)
-            << " + " << count(r.scan2d_back) << " returns, 3D " << count(r.scan3d_front) << " + "
-            << count(r.scan3d_back) << " returns (front + back)\n";
-  std::cout << "wrote " << c.out_dir << "/{scan2d.pcd, scan2d.ply, scan3d.pcd, scan3d.ply, scan2d.png, "
+  std::cout << "scanned at (" << x << ", " << y << ", " << yaw << " deg): 2D "
+            << count(r.scan2d_front) << " + " << count(r.scan2d_back) << " returns, 3D "
+            << count(r.scan3d_front) << " + " << count(r.scan3d_back)
+            << " returns (front + back)\n";
+  std::cout << "wrote " << c.out_dir
+            << "/{scan2d.pcd, scan2d.ply, scan3d.pcd, scan3d.ply, scan2d.png, "
             << "summary.json, scenario.resolved.yaml}\n";
+  return 0;
+}
+
+/// Progress on a terminal (stage, percent, ETA); nothing when stderr is not a terminal.
+mineloop::robot::SurveyProgress terminalProgress(const std::string& stage) {
+  if (!isatty(STDERR_FILENO)) return {};
+  const auto start = std::chrono::steady_clock::now();
+  return [stage, start](double done) {
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double eta = done > 0.0 ? elapsed * (1.0 - done) / done : 0.0;
+    std::fprintf(stderr, "\r%s %3.0f%%  ETA %4.0f s ", stage.c_str(), 100.0 * done, eta);
+    if (done >= 1.0) std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+  };
+}
+
+/// `survey` (survey only) and `run` (generation, then the survey, into one directory).
+int survey(const Common& c, bool with_generation) {
+  using namespace mineloop::app;
+  const Scenario scenario = loadScenarioFile(c.scenario, c.sets, c.checkedSeed());
+  OutputSet files;
+  nlohmann::json summary;
+  mineloop::worldgen::Mine mine;
+  if (with_generation) {
+    GenerateResult g = runGenerate(scenario);
+    for (const auto& [name, bytes] : g.files.files()) {
+      if (name == "summary.json") continue;
+      files.add(name, bytes);
+    }
+    mine = std::move(g.mine);
+  } else {
+    mine = generateForScenario(scenario);
+    files.add("scenario.resolved.yaml", resolvedYaml(scenario));
+  }
+  const SurveyStage stage = runSurveyStage(scenario, mine, files, terminalProgress("survey"));
+  summary["format"] = "mineloop.summary/1";
+  summary["name"] = scenario.name;
+  summary["seed"] = scenario.seed;
+  summary["generation"] = generationSummary(mine);
+  for (const auto& [key, value] : stage.summary.items()) summary[key] = value;
+  files.add("summary.json", summary.dump(2) + "\n");
+  files.commit(c.out_dir);
+  const auto& d = stage.summary["detection"];
+  const auto& sv = stage.summary["survey"];
+  std::cout << "surveyed '" << scenario.name << "' (seed " << scenario.seed
+            << "): " << sv["observations"] << " observations, " << sv["ordered_pairs"]
+            << " ordered pairs, " << sv["correct_pairs"] << " correct; degree accuracy "
+            << d["degree_accuracy"] << ", node position error median "
+            << d["position_error_median_m"] << " m, radius error median "
+            << d["radius_error_median_m"] << " m; " << stage.survey.sim_time << " s simulated in "
+            << stage.wall_time << " s (real-time factor "
+            << stage.summary["sim"]["real_time_factor"] << ")\n";
+  std::cout << "wrote " << c.out_dir << "/{dataset/, survey.png, summary.json"
+            << (with_generation ? ", plan.json, mine.ply, map.png" : "")
+            << ", scenario.resolved.yaml}\n";
   return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"mineloop: synthetic room-and-pillar mines with exact loop closures, for "
-               "testing topological global localization"};
+  CLI::App app{
+      "mineloop: synthetic room-and-pillar mines with exact loop closures, for "
+      "testing topological global localization"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "mineloop 0.1.0");
 
-  Common gen, run;
+  Common gen, run, survey_opts;
   CLI::App* cmd_generate = app.add_subcommand(
       "generate", "Generate a mine: plan, truth topology (GVD), mesh and map picture");
   addCommon(cmd_generate, gen);
   CLI::App* cmd_run =
-      app.add_subcommand("run", "Run every stage that exists (today: generation) on a scenario");
+      app.add_subcommand("run", "Run every stage that exists (generation, survey) on a scenario");
   addCommon(cmd_run, run);
+  CLI::App* cmd_survey = app.add_subcommand(
+      "survey", "Drive the robot through the mine: data set of node observations, OctoMap, tracks");
+  addCommon(cmd_survey, survey_opts);
   Common scan_opts;
   std::string pose;
   CLI::App* cmd_scan = app.add_subcommand(
@@ -118,7 +190,8 @@ int main(int argc, char** argv) {
 
   try {
     if (*cmd_generate) return generate(gen);
-    if (*cmd_run) return generate(run);
+    if (*cmd_run) return survey(run, true);
+    if (*cmd_survey) return survey(survey_opts, false);
     if (*cmd_scan) return scan(scan_opts, pose);
     if (*cmd_schema) {
       if (markdown) {

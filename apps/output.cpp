@@ -19,7 +19,9 @@ void OutputSet::commit(const std::filesystem::path& dir) const {
   if (ec) throw InputError("cannot create output directory " + dir.string() + ": " + ec.message());
   for (const auto& [name, bytes] : files_) {
     const std::filesystem::path target = dir / name;
-    const std::filesystem::path tmp = dir / ("." + name + ".tmp");
+    const std::filesystem::path tmp = target.parent_path() / ("." + target.filename().string() + ".tmp");
+    std::filesystem::create_directories(target.parent_path(), ec);
+    if (ec) throw InputError("cannot create directory " + target.parent_path().string() + ": " + ec.message());
     {
       std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
       out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));

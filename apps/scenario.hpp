@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "robot/controller.hpp"
+#include "robot/odometry.hpp"
 #include "sensors/lms200.hpp"
 #include "worldgen/mesh.hpp"
 #include "worldgen/plan.hpp"
@@ -14,8 +16,8 @@
 namespace mineloop::app {
 
 struct VehicleSettings {
-  double width = 1.5;      ///< Groundhog's width [m]
-  double clearance = 0.45; ///< margin the vehicle keeps from a rib on each side [m]
+  double width = 1.5;       ///< Groundhog's width [m]
+  double clearance = 0.45;  ///< margin the vehicle keeps from a rib on each side [m]
 };
 
 /// Where a laser's tilt unit sits on the vehicle (x forward, y left, z up from the ground).
@@ -33,6 +35,16 @@ struct SensorSettings {
   sensors::LaserSettings at(const LaserMount& mount) const;
 };
 
+/// The survey's settings that a scenario sets (the rest keep robot/'s defaults).
+struct RobotSettings {
+  double mass = 700.0;  ///< [kg]
+  robot::OdometrySettings odometry;
+  robot::ControllerSettings controller;
+  double approach = 10.0, depart = 4.0, scan_spacing = 0.25;  ///< [m]
+  double octomap_resolution = 0.2;                            ///< [m]
+  int max_legs = 0;
+};
+
 struct Scenario {
   std::string name = "unnamed";
   std::uint64_t seed = 1;
@@ -40,15 +52,16 @@ struct Scenario {
   worldgen::MeshSettings mesh;
   VehicleSettings vehicle;
   SensorSettings sensor;
+  RobotSettings robot;
 };
 
 /// One declared key.
 struct ParamInfo {
-  std::string key;          ///< dotted path, e.g. "mine.entry_width"
-  std::string type;         ///< "int", "float", "bool", "string"
-  std::string unit;         ///< e.g. "m", "deg", "" for none
+  std::string key;   ///< dotted path, e.g. "mine.entry_width"
+  std::string type;  ///< "int", "float", "bool", "string"
+  std::string unit;  ///< e.g. "m", "deg", "" for none
   std::string default_value;
-  std::string range;        ///< human-readable allowed range
+  std::string range;  ///< human-readable allowed range
   std::string description;
 };
 

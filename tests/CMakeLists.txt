@@ -2,7 +2,7 @@ include(GoogleTest)
 
 file(GLOB MINELOOP_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(mineloop_tests ${MINELOOP_UNIT_TESTS})
-target_link_libraries(mineloop_tests PRIVATE mineloop_worldgen mineloop_sensors mineloop_app mineloop_warnings
+target_link_libraries(mineloop_tests PRIVATE mineloop_worldgen mineloop_sensors mineloop_robot mineloop_app mineloop_warnings
                       GTest::gtest GTest::gtest_main)
 target_compile_definitions(mineloop_tests PRIVATE
   MINELOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -17,7 +17,7 @@ expect_exit() {  # expect_exit CODE OUTDIR ARGS... : exit code, and OUTDIR not c
   [ -z "$out" ] || [ ! -e "$out" ] || { echo "$out was written"; return 1; }
 }
 
-for sub in "" generate run scan schema; do
+for sub in "" generate run survey scan schema; do
   check "--help $sub" expect_exit 0 "" $sub --help
 done
 
@@ -28,13 +28,41 @@ for f in scenario.resolved.yaml plan.json mine.ply map.png summary.json; do
 done
 check "no temp files left" bash -c "! ls -A '$work/a' | grep -q tmp"
 check "rerun" expect_exit 0 "" generate "$default" -o "$work/b"
-check "same seed, same bytes" diff -r "$work/a" "$work/b"
+for f in scenario.resolved.yaml plan.json mine.ply map.png; do
+  check "same seed, same bytes: $f" cmp "$work/a/$f" "$work/b/$f"
+done
 check "seed override" expect_exit 0 "" generate "$default" -o "$work/c" --seed 2
 check "different seed, different mine" bash -c "! cmp -s '$work/a/mine.ply' '$work/c/mine.ply'"
 check "resolved scenario reproduces" expect_exit 0 "" generate "$work/a/scenario.resolved.yaml" -o "$work/d"
 check "resolved gives same plan" cmp "$work/a/plan.json" "$work/d/plan.json"
 check "--set" expect_exit 0 "" generate "$default" -o "$work/e" --set mine.cols=2 --set mine.uniform=true
 check "--set applied" grep -q '"cols": 2' "$work/e/plan.json"
+
+# The survey of bruceton: the paper's data set, from a simulated robot.
+bru=$src/scenarios/bruceton.yaml
+check "survey bruceton" expect_exit 0 "" run "$bru" -o "$work/bru1"
+for f in dataset/observations.json dataset/pairs_truth.csv dataset/survey.bt dataset/trajectory.csv \
+         dataset/map2d_000.pcd dataset/scan3d_045.pcd survey.png summary.json; do
+  check "survey output $f" test -s "$work/bru1/$f"
+done
+value() { grep "\"$1\":" "$work/bru1/summary.json" | head -1 | sed 's/.*: *//; s/,$//'; }
+check "46 observations" test "$(value observations)" = 46
+check "2070 ordered pairs" test "$(value ordered_pairs)" = 2070
+check "108 correct pairs" test "$(value correct_pairs)" = 108
+check "960 pairs of unequal degree" test "$(value unequal_degree_pairs)" = 960
+check "pairs_truth.csv rows" test "$(tail -n +2 "$work/bru1/dataset/pairs_truth.csv" | wc -l)" = 2070
+check "pairs_truth.csv matches" test "$(tail -n +2 "$work/bru1/dataset/pairs_truth.csv" | grep -c ',1,[01]$')" = 108
+check "degree accuracy >= 0.95" awk -v v="$(value degree_accuracy)" 'BEGIN { exit !(v >= 0.95) }'
+check "position error median < 0.3 m" awk -v v="$(value position_error_median_m)" 'BEGIN { exit !(v < 0.3) }'
+check "radius error median < 0.15 m" awk -v v="$(value radius_error_median_m)" 'BEGIN { exit !(v < 0.15) }'
+check "real-time factor >= 20" awk -v v="$(value real_time_factor)" 'BEGIN { exit !(v >= 20) }'
+check "truth kept apart" bash -c "grep -c '\"truth\"' '$work/bru1/dataset/observations.json' | grep -qx 46"
+check "survey only" expect_exit 0 "" survey "$bru" -o "$work/bru2"
+check "same seed, same data set" diff -r "$work/bru1/dataset" "$work/bru2/dataset"
+check "same seed, same survey picture" cmp "$work/bru1/survey.png" "$work/bru2/survey.png"
+check "same summary but the wall clock" bash -c "diff <(grep -v real_time_factor '$work/bru1/summary.json') <(grep -v real_time_factor '$work/bru2/summary.json')"
+check "survey bad key" expect_exit 2 "$work/bad-survey" survey "$bru" -o "$work/bad-survey" --set robot.odometry.distance_eror=0.1
+check "survey bad value" expect_exit 2 "$work/bad-survey2" survey "$bru" -o "$work/bad-survey2" --set robot.speed=-1
 
 # Bad input: exit code 2, a message naming the problem, nothing written.
 printf 'mine:\n  rowz: 2\n' >"$work/unknown.yaml"

@@ -1,0 +1,228 @@
+#include "apps/survey_files.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "apps/map_figure.hpp"
+#include "common/pcd.hpp"
+#include "common/raster.hpp"
+
+namespace mineloop::app {
+namespace {
+
+std::string fixed(double v, int digits = 4) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+std::string indexName(const char* stem, int id) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%s_%03d.pcd", stem, id);
+  return buf;
+}
+
+/// Roll, pitch, yaw (ZYX) of a rotation [rad].
+Eigen::Vector3d rpy(const Eigen::Matrix3d& R) {
+  const double yaw = std::atan2(R(1, 0), R(0, 0));
+  const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
+  const double roll = std::atan2(R(2, 1), R(2, 2));
+  return {roll, pitch, yaw};
+}
+
+nlohmann::json poseJson(const Eigen::Isometry3d& T) {
+  const Eigen::Vector3d a = rpy(T.linear());
+  const Eigen::Vector3d t = T.translation();
+  return {{"x", t.x()},    {"y", t.y()},     {"z", t.z()},
+          {"roll", a.x()}, {"pitch", a.y()}, {"yaw", a.z()}};
+}
+
+}  // namespace
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+robot::SurveySettings surveySettings(const Scenario& sc) {
+  robot::SurveySettings s;
+  s.vehicle.mass = sc.robot.mass;
+  s.vehicle.width = sc.vehicle.width;
+  s.odometry = sc.robot.odometry;
+  s.controller = sc.robot.controller;
+  s.controller.turn_speed = std::min(s.controller.turn_speed, s.controller.cruise_speed);
+  s.front = sc.sensor.at(sc.sensor.front);
+  s.back = sc.sensor.at(sc.sensor.back);
+  s.approach = sc.robot.approach;
+  s.depart = sc.robot.depart;
+  s.scan_spacing = sc.robot.scan_spacing;
+  s.octomap_resolution = sc.robot.octomap_resolution;
+  s.max_legs = sc.robot.max_legs;
+  return s;
+}
+
+SurveyStage runSurveyStage(const Scenario& scenario, const worldgen::Mine& mine, OutputSet& files,
+                           const robot::SurveyProgress& progress) {
+  SurveyStage stage;
+  const auto t0 = std::chrono::steady_clock::now();
+  stage.survey = robot::runSurvey(mine, surveySettings(scenario), scenario.seed, progress);
+  stage.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const robot::SurveyResult& r = stage.survey;
+
+  // observations.json: sensed fields at the top level, truth under its own key.
+  nlohmann::json obs = nlohmann::json::array();
+  std::vector<double> position_errors, radius_errors;
+  int degree_ok = 0;
+  for (const robot::Observation& o : r.observations) {
+    const std::string map_name = indexName("map2d", o.id), scan_name = indexName("scan3d", o.id);
+    nlohmann::json j;
+    j["id"] = o.id;
+    j["time_s"] = o.time;
+    j["degree"] = o.node.degree;
+    j["radius_m"] = o.node.radius;
+    j["node_local"] = {o.node.position.x(), o.node.position.y()};
+    j["branch_headings_rad"] = o.node.headings;
+    j["meet_points"] = o.node.meet_points;
+    j["coverage"] = o.node.coverage;
+    j["arrival_heading_rad"] = o.arrival_heading;
+    j["odom_local"] = {{"x", o.odom_local.x}, {"y", o.odom_local.y}, {"yaw", o.odom_local.yaw}};
+    j["map2d"] = map_name;
+    j["scan3d"] = scan_name;
+    j["map2d_points"] = o.map.size();
+    j["scan3d_points"] = o.scan3d.points.size();
+    j["truth"] = {{"junction", o.truth.junction},
+                  {"corridor", o.truth.corridor},
+                  {"degree", o.truth.degree},
+                  {"radius_m", o.truth.radius},
+                  {"T_world_vehicle", poseJson(o.truth.T_world_vehicle)},
+                  {"node_world", {o.truth.node_world.x(), o.truth.node_world.y()}},
+                  {"position_error_m", o.truth.position_error},
+                  {"radius_error_m", o.truth.radius_error}};
+    obs.push_back(j);
+    position_errors.push_back(o.truth.position_error);
+    radius_errors.push_back(o.truth.radius_error);
+    degree_ok += o.node.degree == o.truth.degree;
+
+    CloudColumns map2d;
+    map2d.names = {"x", "y", "z", "scan"};
+    map2d.columns.assign(4, {});
+    for (std::size_t k = 0; k < o.map.scans.size(); ++k) {
+      for (const Eigen::Vector2d& p : o.map.scans[k].points) {
+        map2d.columns[0].push_back(static_cast<float>(p.x()));
+        map2d.columns[1].push_back(static_cast<float>(p.y()));
+        map2d.columns[2].push_back(0.0f);
+        map2d.columns[3].push_back(static_cast<float>(k));
+      }
+    }
+    files.add("dataset/" + map_name, encodePcd(map2d));
+    CloudColumns scan3d;
+    scan3d.names = {"x", "y", "z", "normal_x", "normal_y", "normal_z"};
+    scan3d.columns.assign(6, {});
+    for (std::size_t k = 0; k < o.scan3d.points.size(); ++k) {
+      for (int d = 0; d < 3; ++d) {
+        scan3d.columns[d].push_back(o.scan3d.points[k][d]);
+        scan3d.columns[3 + d].push_back(o.scan3d.normals[k][d]);
+      }
+    }
+    files.add("dataset/" + scan_name, encodePcd(scan3d));
+  }
+  nlohmann::json doc;
+  doc["format"] = "mineloop.observations/1";
+  doc["frames"] = {
+      {"local", "odometry pose of the vehicle at the stop (x forward, y left), gravity aligned"},
+      {"map2d", "2D local map in the local frame [m]"},
+      {"scan3d", "3D scan in the vehicle frame at the stop, origin moved to the detected node [m]"},
+      {"odom", "odometry frame: the vehicle's pose at the start of the survey"}};
+  doc["observations"] = obs;
+  files.add("dataset/observations.json", doc.dump(1) + "\n");
+
+  // Every ordered pair (i, j), i != j: a correct match is the same true junction.
+  std::ostringstream pairs;
+  pairs << "i,j,match,same_degree\n";
+  std::size_t n_pairs = 0, n_correct = 0, n_unequal = 0;
+  for (const robot::Observation& a : r.observations) {
+    for (const robot::Observation& b : r.observations) {
+      if (a.id == b.id) continue;
+      const bool match = a.truth.junction == b.truth.junction;
+      const bool same_degree = a.truth.degree == b.truth.degree;
+      pairs << a.id << ',' << b.id << ',' << (match ? 1 : 0) << ',' << (same_degree ? 1 : 0)
+            << '\n';
+      ++n_pairs;
+      n_correct += match;
+      n_unequal += !same_degree;
+    }
+  }
+  files.add("dataset/pairs_truth.csv", pairs.str());
+  if (!r.octomap.empty()) files.add("dataset/survey.bt", r.octomap);
+
+  std::ostringstream traj;
+  traj << "t,x,y,z,roll,pitch,yaw,odom_x,odom_y,odom_yaw\n";
+  for (const robot::TrajectorySample& s : r.trajectory) {
+    const Eigen::Vector3d a = rpy(s.T_world_vehicle.linear());
+    const Eigen::Vector3d t = s.T_world_vehicle.translation();
+    traj << fixed(s.t, 3) << ',' << fixed(t.x()) << ',' << fixed(t.y()) << ',' << fixed(t.z())
+         << ',' << fixed(a.x(), 5) << ',' << fixed(a.y(), 5) << ',' << fixed(a.z(), 5) << ','
+         << fixed(s.odom.x) << ',' << fixed(s.odom.y) << ',' << fixed(s.odom.yaw, 5) << '\n';
+  }
+  files.add("dataset/trajectory.csv", traj.str());
+
+  // The picture: true track (dark blue), odometry track placed at the true start (orange),
+  // detected nodes placed with the true stop pose (green: degree right, red: wrong).
+  MapCanvas canvas = drawMap(mine, scenario.name + " SURVEY");
+  if (!r.trajectory.empty()) {
+    const Eigen::Isometry3d& T0 = r.trajectory.front().T_world_vehicle;
+    const Eigen::Isometry2d T_world_odom =
+        robot::Pose2{T0.translation().x(), T0.translation().y(), rpy(T0.linear()).z()}.matrix() *
+        r.trajectory.front().odom.matrix().inverse();
+    for (std::size_t k = 1; k < r.trajectory.size(); ++k) {
+      const auto& a = r.trajectory[k - 1];
+      const auto& b = r.trajectory[k];
+      drawLine(canvas.image, canvas.toPixel(a.T_world_vehicle.translation().head<2>()),
+               canvas.toPixel(b.T_world_vehicle.translation().head<2>()), Rgb{30, 60, 200}, 2.0);
+      drawLine(canvas.image, canvas.toPixel(T_world_odom * Eigen::Vector2d(a.odom.x, a.odom.y)),
+               canvas.toPixel(T_world_odom * Eigen::Vector2d(b.odom.x, b.odom.y)), Rgb{240, 140, 0},
+               1.5);
+    }
+  }
+  for (const robot::Observation& o : r.observations) {
+    const Rgb colour = o.node.degree == o.truth.degree ? Rgb{0, 170, 60} : Rgb{220, 0, 0};
+    fillCircle(canvas.image, canvas.toPixel(o.truth.node_world), 4.0, colour);
+  }
+  files.add("survey.png", encodePng(canvas.image));
+
+  const double n = static_cast<double>(std::max<std::size_t>(1, r.observations.size()));
+  stage.summary["survey"] = {{"observations", r.observations.size()},
+                             {"ordered_pairs", n_pairs},
+                             {"correct_pairs", n_correct},
+                             {"unequal_degree_pairs", n_unequal},
+                             {"route_legs", r.route.legs.size()},
+                             {"route_length_m", r.route.length},
+                             {"route_u_turns", r.route.u_turns},
+                             {"recoveries", r.recoveries},
+                             {"max_path_deviation_m", r.max_path_deviation},
+                             {"min_uprightness", r.min_uprightness}};
+  stage.summary["detection"] = {
+      {"degree_accuracy", degree_ok / n},
+      {"position_error_median_m", median(position_errors)},
+      {"radius_error_median_m", median(radius_errors)},
+      {"coverage_min", r.observations.empty()
+                           ? 0.0
+                           : std::min_element(r.observations.begin(), r.observations.end(),
+                                              [](const auto& a, const auto& b) {
+                                                return a.node.coverage < b.node.coverage;
+                                              })
+                                 ->node.coverage}};
+  // Wall-clock figures are the only thing in the outputs that is not reproducible.
+  stage.summary["sim"] = {{"time_s", r.sim_time},
+                          {"physics_steps", r.physics_steps},
+                          {"rays", r.rays},
+                          {"real_time_factor", r.sim_time / std::max(stage.wall_time, 1e-9)}};
+  return stage;
+}
+
+}  // namespace mineloop::app

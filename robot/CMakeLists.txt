@@ -1,0 +1,21 @@
+# The robot: Bullet vehicle, route, controller, odometry, node detection, survey.
+add_library(mineloop_robot
+  vehicle.cpp          # the only file that sees Bullet
+  odometry.cpp
+  route.cpp
+  controller.cpp
+  node_detection.cpp
+  cloud.cpp            # the only file that sees PCL
+  survey.cpp           # the only file that sees OctoMap
+)
+target_include_directories(mineloop_robot PRIVATE ${BULLET_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
+target_link_libraries(mineloop_robot
+  PUBLIC mineloop_worldgen mineloop_sensors
+  PRIVATE ${BULLET_LIBRARIES} ${OCTOMAP_LIBRARIES} pcl_filters pcl_common nanoflann::nanoflann mineloop_warnings)
+# Bullet's and PCL's headers are not -Wpedantic clean.
+set_source_files_properties(vehicle.cpp cloud.cpp PROPERTIES COMPILE_OPTIONS "-Wno-pedantic")
+# GCC 12 at -O3 reports a false -Wfree-nonheap-object inside std::vector<int> for this file
+# (inlined reallocation in the 1D distance transform); GCC 13 does not.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  set_source_files_properties(node_detection.cpp PROPERTIES COMPILE_OPTIONS "-Wno-free-nonheap-object")
+endif()

@@ -1,0 +1,32 @@
+#pragma once
+/// The survey route: a tour over the truth corridor graph that arrives at every junction once
+/// from each of its corridors (the paper, Sec. 4.1: each intersection observed once from every
+/// corridor). The route is the operator's plan; nothing downstream of the vehicle reads it.
+#include <vector>
+
+#include "common/geometry.hpp"
+#include "worldgen/gvd.hpp"
+
+namespace mineloop::robot {
+
+/// One corridor driven from one junction to the next, ending with an arrival.
+struct Leg {
+  int corridor = -1;
+  int from_junction = -1;
+  int to_junction = -1;        ///< the junction this leg arrives at
+  std::vector<Vec2> path;      ///< centre line from junction to junction [m]
+  bool u_turn_before = false;  ///< the leg leaves through the corridor it arrived by
+};
+
+struct Route {
+  std::vector<Leg> legs;  ///< in driving order; a closed tour
+  int u_turns = 0;        ///< legs that start with a U-turn (0 when avoidable)
+  double length = 0.0;    ///< [m]
+};
+
+/// Every corridor driven once in each direction, as one closed tour without U-turns where
+/// the graph allows it. Corridors without junctions at both ends (dead-end stubs, loops with
+/// no junction) are not on the route. Throws InputError if the graph is empty or disconnected.
+Route planRoute(const worldgen::Topology& topology);
+
+}  // namespace mineloop::robot

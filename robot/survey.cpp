@@ -1,0 +1,266 @@
+#include "robot/survey.hpp"
+
+#include <octomap/OcTree.h>
+
+#include <cmath>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+
+#include "sensors/raycast_scene.hpp"
+
+namespace mineloop::robot {
+namespace {
+
+double yawOf(const Eigen::Isometry3d& T) {
+  return std::atan2(T.linear()(1, 0), T.linear()(0, 0));
+}
+
+Eigen::Isometry2d planar(const Eigen::Isometry3d& T) {
+  return Pose2{T.translation().x(), T.translation().y(), yawOf(T)}.matrix();
+}
+
+/// One arrival while its local map is still being built.
+struct Pending {
+  Observation obs;
+  std::vector<ScanSlice> scans_odom;   ///< 2D scans in the odometry frame
+  std::vector<Eigen::Vector3f> raw3d;  ///< 3D sweep in the vehicle frame at the stop
+  double stop_distance = 0.0;          ///< odometry distance at the stop [m]
+  bool stopped = false;
+};
+
+class Survey {
+ public:
+  Survey(const worldgen::Mine& mine, const SurveySettings& s, std::uint64_t seed)
+      : mine_(mine),
+        s_(s),
+        seed_(seed),
+        scene_(mine.mesh),
+        front_(s.front),
+        back_(s.back),
+        odo_(s.odometry, seed) {}
+
+  SurveyResult run(const SurveyProgress& progress) {
+    result_.route = planRoute(mine_.topology);
+    std::vector<Leg> legs = result_.route.legs;
+    if (s_.max_legs > 0 && static_cast<std::size_t>(s_.max_legs) < legs.size())
+      legs.resize(s_.max_legs);
+    if (s_.octomap_resolution > 0.0)
+      tree_ = std::make_unique<octomap::OcTree>(s_.octomap_resolution);
+
+    // Start at the first leg's junction, facing along it.
+    const Leg& first = legs.front();
+    const Vec2 start = first.path.front();
+    Vec2 ahead = first.path.back();
+    for (const Vec2& p : first.path) {
+      if ((p - start).norm() > 2.0) {
+        ahead = p;
+        break;
+      }
+    }
+    Eigen::Isometry3d T_start = Eigen::Isometry3d::Identity();
+    T_start.linear() = Eigen::AngleAxisd(std::atan2(ahead.y() - start.y(), ahead.x() - start.x()),
+                                         Eigen::Vector3d::UnitZ())
+                           .toRotationMatrix();
+    T_start.translation() = Eigen::Vector3d(start.x(), start.y(), 0.0);
+    vehicle_ = std::make_unique<Vehicle>(mine_.mesh, T_start, s_.vehicle);
+    for (int k = 0; k < 120; ++k) step({0.0, 0.0, 1.0});  // settle on the suspension
+
+    for (std::size_t i = 0; i < legs.size(); ++i) {
+      drive(legs[i], true);
+      if (progress) progress(static_cast<double>(i + 1) / static_cast<double>(legs.size()));
+    }
+    // Drive on through the last junction so its local map is built like the others.
+    Leg through = legs.size() < result_.route.legs.size() ? result_.route.legs[legs.size()]
+                                                          : result_.route.legs.front();
+    std::vector<Vec2> part{through.path.front()};
+    double run = 0.0;
+    for (std::size_t k = 1; k < through.path.size() && run < s_.depart + 1.0; ++k) {
+      run += (through.path[k] - through.path[k - 1]).norm();
+      part.push_back(through.path[k]);
+    }
+    through.path = part;
+    drive(through, false);
+    while (!pending_.empty()) finalize();
+    result_.sim_time = vehicle_->time();
+    if (tree_) {
+      tree_->updateInnerOccupancy();
+      // writeBinary() logs to stderr; write its header and writeBinaryData() ourselves.
+      tree_->toMaxLikelihood();
+      tree_->prune();
+      std::ostringstream bytes;
+      bytes << "# Octomap OcTree binary file\nid " << tree_->getTreeType() << "\nsize "
+            << tree_->size() << "\nres " << tree_->getResolution() << "\ndata\n";
+      tree_->writeBinaryData(bytes);
+      result_.octomap = bytes.str();
+    }
+    return std::move(result_);
+  }
+
+ private:
+  void step(const ControlCommand& cmd) {
+    const VehicleStep st = vehicle_->step(cmd.steer, cmd.throttle, cmd.brake);
+    odo_.update(st.wheel_distance, st.yaw_rate, s_.vehicle.step);
+    ++result_.physics_steps;
+    const Eigen::Isometry3d T = vehicle_->pose();
+    result_.min_uprightness = std::min(result_.min_uprightness, T.linear()(2, 2));
+    if (vehicle_->time() + 1e-9 >= next_sample_) {
+      result_.trajectory.push_back({vehicle_->time(), T, odo_.pose()});
+      next_sample_ += 1.0 / s_.trajectory_rate;
+    }
+  }
+
+  /// Both lasers' horizontal scans at the current pose, into every local map being built.
+  void scanPair(bool approaching, Pending* current) {
+    const Eigen::Isometry3d T_world_vehicle = vehicle_->pose();
+    const Eigen::Isometry2d T_odom_vehicle = odo_.pose().matrix();
+    std::vector<ScanSlice> slices;
+    for (const sensors::Lms200* laser : {&front_, &back_}) {
+      const sensors::LaserScan scan = laser->scan2d(scene_, T_world_vehicle, seed_, scan_stream_++);
+      result_.rays +=
+          scan.returns.size() * static_cast<std::size_t>(laser->settings().noise.divergence_rays);
+      ScanSlice slice;
+      slice.origin = T_odom_vehicle * laser->settings().T_vehicle_mount.translation().head<2>();
+      for (const sensors::LaserReturn& r : scan.returns) {
+        if (r.valid())
+          slice.points.push_back(T_odom_vehicle * r.point_vehicle.head<2>().cast<double>());
+      }
+      slices.push_back(std::move(slice));
+    }
+    for (Pending& p : pending_) {
+      if (p.stopped && odo_.distance() - p.stop_distance <= s_.depart) {
+        p.scans_odom.insert(p.scans_odom.end(), slices.begin(), slices.end());
+      }
+    }
+    if (approaching && current)
+      current->scans_odom.insert(current->scans_odom.end(), slices.begin(), slices.end());
+  }
+
+  void drive(const Leg& leg, bool arrive) {
+    PathFollower follower(leg.path, s_.controller);
+    Pending current;
+    current.obs.truth.junction = leg.to_junction;
+    current.obs.truth.corridor = leg.corridor;
+    const double t0 = vehicle_->time();
+    const double limit = follower.length() / 0.2 + 120.0;
+    const double max_curvature = vehicle_->curvature(1.0);
+    while (!follower.arrived(vehicle_->speed())) {
+      const ControlCommand cmd =
+          follower.update(vehicle_->pose(), vehicle_->speed(), max_curvature, s_.vehicle.step);
+      step(cmd);
+      const Vec2 p = vehicle_->pose().translation().head<2>();
+      result_.max_path_deviation = std::max(result_.max_path_deviation, follower.distanceTo(p));
+      if (odo_.distance() - last_scan_distance_ >= s_.scan_spacing) {
+        last_scan_distance_ = odo_.distance();
+        scanPair(arrive && follower.remaining() <= s_.approach, &current);
+      }
+      while (!pending_.empty() && odo_.distance() - pending_.front().stop_distance > s_.depart)
+        finalize();
+      if (vehicle_->time() - t0 > limit) {
+        throw std::runtime_error("the vehicle got stuck on corridor " +
+                                 std::to_string(leg.corridor) + " towards junction " +
+                                 std::to_string(leg.to_junction));
+      }
+    }
+    result_.recoveries += follower.recoveries();
+    if (!arrive) return;
+    // Stop and go: at rest on the node, two horizontal scan pairs, then the 3D sweep of both
+    // tilt units (the vehicle stays braked for the sweep's duration).
+    current.obs.id = observations_++;
+    current.obs.time = vehicle_->time();
+    current.obs.arrival_heading = odo_.pose().yaw;
+    current.obs.odom_local = odo_.pose();
+    current.obs.truth.T_world_vehicle = vehicle_->pose();
+    scanPair(true, &current);
+    const Eigen::Isometry3d T_world_vehicle = vehicle_->pose();
+    for (const sensors::Lms200* laser : {&front_, &back_}) {
+      const sensors::LaserScan scan = laser->scan3d(scene_, T_world_vehicle, seed_, scan_stream_++);
+      result_.rays +=
+          scan.returns.size() * static_cast<std::size_t>(laser->settings().noise.divergence_rays);
+      for (const sensors::LaserReturn& r : scan.returns) {
+        if (r.valid()) current.raw3d.push_back(r.point_vehicle);
+      }
+    }
+    const double sweep = front_.settings().tiltSteps() * front_.settings().scanPeriod();
+    for (double t = 0.0; t < sweep; t += s_.vehicle.step) step({0.0, 0.0, 1.0});
+    scanPair(true, &current);
+    current.stopped = true;
+    current.stop_distance = odo_.distance();
+    pending_.push_back(std::move(current));
+  }
+
+  void finalize() {
+    Pending p = std::move(pending_.front());
+    pending_.erase(pending_.begin());
+    Observation& obs = p.obs;
+    const Eigen::Isometry2d T_local_odom = obs.odom_local.matrix().inverse();
+    for (ScanSlice& slice : p.scans_odom) {
+      slice.origin = T_local_odom * slice.origin;
+      for (Eigen::Vector2d& q : slice.points) q = T_local_odom * q;
+    }
+    obs.map.scans = std::move(p.scans_odom);
+    obs.node = detectNode(obs.map, Eigen::Vector2d::Zero(), s_.detection);
+    // The 3D scan in the node frame: the vehicle frame at the stop, origin on the node.
+    const Eigen::Vector3f offset(static_cast<float>(obs.node.position.x()),
+                                 static_cast<float>(obs.node.position.y()), 0.0f);
+    std::vector<Eigen::Vector3f> shifted;
+    shifted.reserve(p.raw3d.size());
+    for (const Eigen::Vector3f& q : p.raw3d) shifted.push_back(q - offset);
+    CloudSettings cloud = s_.cloud;
+    cloud.viewpoint = s_.front.T_vehicle_mount.translation().cast<float>() - offset;
+    obs.scan3d = downsampleWithNormals(shifted, cloud);
+    if (tree_) {
+      // The survey map is placed with odometry (and the chassis tilt an inclinometer gives).
+      const Eigen::Isometry3d& T_true = obs.truth.T_world_vehicle;
+      const Eigen::Matrix3d tilt =
+          Eigen::AngleAxisd(-yawOf(T_true), Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+          T_true.linear();
+      Eigen::Isometry3d T_odom_vehicle = obs.odom_local.matrix3();
+      T_odom_vehicle.linear() = T_odom_vehicle.linear() * tilt;
+      octomap::Pointcloud cloud_odom;
+      for (const Eigen::Vector3f& q : voxelDownsample(p.raw3d, s_.octomap_resolution)) {
+        const Eigen::Vector3d w = T_odom_vehicle * q.cast<double>();
+        cloud_odom.push_back(static_cast<float>(w.x()), static_cast<float>(w.y()),
+                             static_cast<float>(w.z()));
+      }
+      const Eigen::Vector3d o = T_odom_vehicle * s_.front.T_vehicle_mount.translation();
+      tree_->insertPointCloud(cloud_odom,
+                              octomap::point3d(static_cast<float>(o.x()), static_cast<float>(o.y()),
+                                               static_cast<float>(o.z())),
+                              s_.octomap_max_range, true, true);
+    }
+    // Grading, kept apart: the detected node placed with the true stop pose.
+    const worldgen::Junction& J = mine_.topology.junctions.at(obs.truth.junction);
+    obs.truth.degree = J.degree;
+    obs.truth.radius = J.radius;
+    obs.truth.node_world = planar(obs.truth.T_world_vehicle) * obs.node.position;
+    obs.truth.position_error = (obs.truth.node_world - J.position).norm();
+    obs.truth.radius_error = std::abs(obs.node.radius - J.radius);
+    result_.observations.push_back(std::move(obs));
+  }
+
+  const worldgen::Mine& mine_;
+  const SurveySettings& s_;
+  std::uint64_t seed_;
+  sensors::RaycastScene scene_;
+  sensors::Lms200 front_, back_;
+  Odometry odo_;
+  std::unique_ptr<Vehicle> vehicle_;
+  std::unique_ptr<octomap::OcTree> tree_;
+  std::vector<Pending> pending_;
+  SurveyResult result_;
+  std::uint64_t scan_stream_ = 0;
+  int observations_ = 0;
+  double last_scan_distance_ = -1e9;
+  double next_sample_ = 0.0;
+};
+
+}  // namespace
+
+SurveyResult runSurvey(const worldgen::Mine& mine, const SurveySettings& settings,
+                       std::uint64_t seed, const SurveyProgress& progress) {
+  Survey survey(mine, settings, seed);
+  return survey.run(progress);
+}
+
+}  // namespace mineloop::robot

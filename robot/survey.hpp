@@ -1,0 +1,89 @@
+#pragma once
+/// The survey: the Bullet vehicle drives the route, both lasers scan, odometry drifts, and at
+/// every junction the robot builds its 2D local map, detects the node from it, stops and
+/// takes the 3D scan (the paper, Sec. 2.1 and 4.1). Sensed fields and truth are kept apart:
+/// `Observation::truth` is for grading only.
+#include <Eigen/Geometry>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "robot/cloud.hpp"
+#include "robot/controller.hpp"
+#include "robot/node_detection.hpp"
+#include "robot/odometry.hpp"
+#include "robot/route.hpp"
+#include "robot/vehicle.hpp"
+#include "sensors/lms200.hpp"
+#include "worldgen/mine.hpp"
+
+namespace mineloop::robot {
+
+struct SurveySettings {
+  VehicleSettings vehicle;
+  OdometrySettings odometry;
+  ControllerSettings controller;
+  NodeDetectionSettings detection;
+  CloudSettings cloud;
+  sensors::LaserSettings front, back;  ///< with their mounts on the vehicle
+  double approach = 10.0;         ///< [m] 2D scans enter a node's local map from this far before it
+  double depart = 4.0;            ///< [m] ... until this far past it (driving through the junction)
+  double scan_spacing = 0.25;     ///< [m] of travel between 2D scan pairs while driving
+  double trajectory_rate = 10.0;  ///< [Hz] trajectory samples
+  double octomap_resolution = 0.2;  ///< [m] survey map; 0 disables it
+  double octomap_max_range = 12.0;  ///< [m]
+  int max_legs = 0;                 ///< drive only the first legs of the route (0 = all)
+};
+
+/// What the robot knows of one arrival at a node.
+struct Observation {
+  int id = 0;
+  double time = 0.0;             ///< [s] of the stop
+  Pose2 odom_local;              ///< odometry pose of the local frame (the vehicle at the stop)
+  double arrival_heading = 0.0;  ///< [rad] odometry heading of motion on arrival
+  LocalMap2d map;                ///< 2D local map in the local frame
+  NodeDetection node;            ///< detected from `map` only, in the local frame
+  CloudWithNormals scan3d;       ///< 3D scan in the node frame (vehicle frame at the stop,
+                                 ///< origin moved to the detected node)
+  struct Truth {
+    int junction = -1;  ///< true junction id
+    int corridor = -1;  ///< corridor of arrival
+    int degree = 0;
+    double radius = 0.0;                                                ///< [m]
+    Eigen::Isometry3d T_world_vehicle = Eigen::Isometry3d::Identity();  ///< at the stop
+    Eigen::Vector2d node_world =
+        Eigen::Vector2d::Zero();  ///< detected node, placed with the true pose
+    double position_error = 0.0;  ///< [m] detected node to the true junction
+    double radius_error = 0.0;    ///< [m]
+  } truth;
+};
+
+struct TrajectorySample {
+  double t = 0.0;
+  Eigen::Isometry3d T_world_vehicle = Eigen::Isometry3d::Identity();  ///< truth
+  Pose2 odom;                                                         ///< what the robot believes
+};
+
+struct SurveyResult {
+  Route route;
+  std::vector<Observation> observations;
+  std::vector<TrajectorySample> trajectory;
+  double sim_time = 0.0;  ///< [s]
+  std::size_t physics_steps = 0;
+  std::size_t rays = 0;  ///< laser rays cast
+  double max_path_deviation =
+      0.0;                       ///< [m] worst distance of the vehicle from the route's centre line
+  int recoveries = 0;            ///< times the vehicle backed off an obstacle it pushed against
+  double min_uprightness = 1.0;  ///< smallest z component of the vehicle's up axis
+  std::string octomap;           ///< survey.bt bytes (OctoMap binary), empty when disabled
+};
+
+/// Progress: fraction of the route done, in [0, 1].
+using SurveyProgress = std::function<void(double)>;
+
+/// Drives the whole route. The mine's topology gives the route only; the mesh is what the
+/// vehicle and the lasers meet. Throws std::runtime_error if the vehicle gets stuck.
+SurveyResult runSurvey(const worldgen::Mine& mine, const SurveySettings& settings,
+                       std::uint64_t seed, const SurveyProgress& progress = {});
+
+}  // namespace mineloop::robot
