@@ -41,6 +41,15 @@ worldgen::Mine generateForScenario(const Scenario& scenario) {
   return worldgen::generateMine(scenario.mine, scenario.seed, options);
 }
 
+nlohmann::json summaryHeader(const Scenario& scenario, const worldgen::Mine& mine) {
+  nlohmann::json summary;
+  summary["format"] = "mineloop.summary/1";
+  summary["name"] = scenario.name;
+  summary["seed"] = scenario.seed;
+  summary["generation"] = generationSummary(mine);
+  return summary;
+}
+
 GenerateResult runGenerate(const Scenario& scenario) {
   GenerateResult r;
   r.mine = generateForScenario(scenario);
@@ -57,12 +66,7 @@ GenerateResult runGenerate(const Scenario& scenario) {
   r.files.add("plan.json", planJson(scenario, r.mine).dump(1) + "\n");
   r.files.add("mine.ply", encodePly(r.mine.mesh));
   r.files.add("map.png", encodePng(drawMap(r.mine, scenario.name).image));
-  nlohmann::json summary;
-  summary["format"] = "mineloop.summary/1";
-  summary["name"] = scenario.name;
-  summary["seed"] = scenario.seed;
-  summary["generation"] = generationSummary(r.mine);
-  r.files.add("summary.json", summary.dump(2) + "\n");
+  r.summary = summaryHeader(scenario, r.mine);
   r.timing["encode"] = clock.lap();
   return r;
 }

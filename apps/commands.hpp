@@ -13,12 +13,17 @@ namespace mineloop::app {
 
 struct GenerateResult {
   worldgen::Mine mine;
-  OutputSet files;             ///< scenario.resolved.yaml, plan.json, mine.ply, map.png, summary.json
-  nlohmann::json timing;       ///< seconds per step (not in summary.json: it is not deterministic)
+  OutputSet files;         ///< scenario.resolved.yaml, plan.json, mine.ply, map.png
+  nlohmann::json summary;  ///< what summary.json holds: format, name, seed, generation counts
+  nlohmann::json timing;   ///< seconds per step (not in summary.json: it is not deterministic)
 };
 
-/// The generation stage (worldgen): plan, truth topology, mesh, picture.
+/// The generation stage (worldgen): plan, truth topology, mesh, picture. Later stages add their
+/// sections to `summary` before it is written.
 GenerateResult runGenerate(const Scenario& scenario);
+
+/// The head of every summary.json: format, scenario name, seed and the generation counts.
+nlohmann::json summaryHeader(const Scenario& scenario, const worldgen::Mine& mine);
 
 /// Plan, topology and mesh of a scenario's mine (no files).
 worldgen::Mine generateForScenario(const Scenario& scenario);

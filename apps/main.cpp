@@ -13,7 +13,6 @@
 #include <chrono>
 
 #include "apps/commands.hpp"
-#include "apps/plan_json.hpp"
 #include "apps/scenario.hpp"
 #include "apps/survey_files.hpp"
 #include "common/error.hpp"
@@ -48,6 +47,7 @@ int generate(const Common& c) {
   using namespace mineloop::app;
   const Scenario scenario = loadScenarioFile(c.scenario, c.sets, c.checkedSeed());
   GenerateResult r = runGenerate(scenario);
+  r.files.add("summary.json", r.summary.dump(2) + "\n");
   r.files.commit(c.out_dir);
   const auto& t = r.mine.topology;
   std::map<int, int> by_degree;
@@ -112,28 +112,9 @@ mineloop::robot::SurveyProgress terminalProgress(const std::string& stage) {
 int survey(const Common& c, bool with_generation) {
   using namespace mineloop::app;
   const Scenario scenario = loadScenarioFile(c.scenario, c.sets, c.checkedSeed());
-  OutputSet files;
-  nlohmann::json summary;
-  mineloop::worldgen::Mine mine;
-  if (with_generation) {
-    GenerateResult g = runGenerate(scenario);
-    for (const auto& [name, bytes] : g.files.files()) {
-      if (name == "summary.json") continue;
-      files.add(name, bytes);
-    }
-    mine = std::move(g.mine);
-  } else {
-    mine = generateForScenario(scenario);
-    files.add("scenario.resolved.yaml", resolvedYaml(scenario));
-  }
-  const SurveyStage stage = runSurveyStage(scenario, mine, files, terminalProgress("survey"));
-  summary["format"] = "mineloop.summary/1";
-  summary["name"] = scenario.name;
-  summary["seed"] = scenario.seed;
-  summary["generation"] = generationSummary(mine);
-  for (const auto& [key, value] : stage.summary.items()) summary[key] = value;
-  files.add("summary.json", summary.dump(2) + "\n");
-  files.commit(c.out_dir);
+  SurveyRun run = runSurveyCommand(scenario, with_generation, terminalProgress("survey"));
+  run.files.commit(c.out_dir);
+  const SurveyStage& stage = run.stage;
   const auto& d = stage.summary["detection"];
   const auto& sv = stage.summary["survey"];
   std::cout << "surveyed '" << scenario.name << "' (seed " << scenario.seed

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "apps/commands.hpp"
 #include "apps/map_figure.hpp"
 #include "common/pcd.hpp"
 #include "common/raster.hpp"
@@ -27,7 +28,7 @@ std::string indexName(const char* stem, int id) {
 
 /// Roll, pitch, yaw (ZYX) of a rotation [rad].
 Eigen::Vector3d rpy(const Eigen::Matrix3d& R) {
-  const double yaw = std::atan2(R(1, 0), R(0, 0));
+  const double yaw = yawOf(R);
   const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
   const double roll = std::atan2(R(2, 1), R(2, 2));
   return {roll, pitch, yaw};
@@ -40,14 +41,15 @@ nlohmann::json poseJson(const Eigen::Isometry3d& T) {
           {"roll", a.x()}, {"pitch", a.y()}, {"yaw", a.z()}};
 }
 
-}  // namespace
-
+/// Median of the values (0 when empty).
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
   const std::size_t n = v.size();
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
+
+}  // namespace
 
 robot::SurveySettings surveySettings(const Scenario& sc) {
   robot::SurveySettings s;
@@ -175,9 +177,8 @@ SurveyStage runSurveyStage(const Scenario& scenario, const worldgen::Mine& mine,
   // detected nodes placed with the true stop pose (green: degree right, red: wrong).
   MapCanvas canvas = drawMap(mine, scenario.name + " SURVEY");
   if (!r.trajectory.empty()) {
-    const Eigen::Isometry3d& T0 = r.trajectory.front().T_world_vehicle;
     const Eigen::Isometry2d T_world_odom =
-        robot::Pose2{T0.translation().x(), T0.translation().y(), rpy(T0.linear()).z()}.matrix() *
+        robot::Pose2::planar(r.trajectory.front().T_world_vehicle).matrix() *
         r.trajectory.front().odom.matrix().inverse();
     for (std::size_t k = 1; k < r.trajectory.size(); ++k) {
       const auto& a = r.trajectory[k - 1];
@@ -223,6 +224,27 @@ SurveyStage runSurveyStage(const Scenario& scenario, const worldgen::Mine& mine,
                           {"rays", r.rays},
                           {"real_time_factor", r.sim_time / std::max(stage.wall_time, 1e-9)}};
   return stage;
+}
+
+SurveyRun runSurveyCommand(const Scenario& scenario, bool with_generation,
+                           const robot::SurveyProgress& progress) {
+  SurveyRun run;
+  worldgen::Mine mine;
+  nlohmann::json summary;
+  if (with_generation) {
+    GenerateResult g = runGenerate(scenario);
+    run.files = std::move(g.files);
+    summary = std::move(g.summary);
+    mine = std::move(g.mine);
+  } else {
+    mine = generateForScenario(scenario);
+    run.files.add("scenario.resolved.yaml", resolvedYaml(scenario));
+    summary = summaryHeader(scenario, mine);
+  }
+  run.stage = runSurveyStage(scenario, mine, run.files, progress);
+  summary.update(run.stage.summary);
+  run.files.add("summary.json", summary.dump(2) + "\n");
+  return run;
 }
 
 }  // namespace mineloop::app

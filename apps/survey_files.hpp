@@ -21,7 +21,15 @@ struct SurveyStage {
 SurveyStage runSurveyStage(const Scenario& scenario, const worldgen::Mine& mine, OutputSet& files,
                            const robot::SurveyProgress& progress = {});
 
-/// Median of the values (0 when empty).
-double median(std::vector<double> values);
+struct SurveyRun {
+  SurveyStage stage;
+  OutputSet files;  ///< dataset/, survey.png, summary.json, scenario.resolved.yaml (and the
+                    ///< generation's files when asked for)
+};
+
+/// `mineloop survey` (with_generation = false) and `mineloop run` (generation, then survey):
+/// everything computed in memory, nothing written.
+SurveyRun runSurveyCommand(const Scenario& scenario, bool with_generation,
+                           const robot::SurveyProgress& progress = {});
 
 }  // namespace mineloop::app

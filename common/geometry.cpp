@@ -1,6 +1,7 @@
 #include "common/geometry.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 namespace mineloop {
@@ -14,6 +15,10 @@ double signedArea(const Polygon2& polygon) {
     twice_area += a.x() * b.y() - b.x() * a.y();
   }
   return 0.5 * twice_area;
+}
+
+double yawOf(const Eigen::Matrix3d& R) {
+  return std::atan2(R(1, 0), R(0, 0));
 }
 
 double distanceToSegment(const Vec2& p, const Vec2& a, const Vec2& b) {

@@ -21,6 +21,9 @@ double distanceToSegment(const Vec2& p, const Vec2& a, const Vec2& b);
 /// Distance from p to the closed outline of a polygon. [m]
 double distanceToOutline(const Vec2& p, const Polygon2& polygon);
 
+/// Heading of a rotation's x axis in the plan [rad]: the yaw of a vehicle or sensor pose.
+double yawOf(const Eigen::Matrix3d& R);
+
 /// Even-odd point-in-polygon test.
 bool contains(const Polygon2& polygon, const Vec2& p);
 

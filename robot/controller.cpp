@@ -30,10 +30,7 @@ Vec2 PathFollower::at(double s) const {
 double PathFollower::distanceTo(const Vec2& p) const {
   double best = 1e30;
   for (std::size_t k = 1; k < path_.size(); ++k) {
-    const Vec2 a = path_[k - 1], d = path_[k] - a;
-    const double t =
-        std::clamp(d.squaredNorm() > 0 ? (p - a).dot(d) / d.squaredNorm() : 0.0, 0.0, 1.0);
-    best = std::min(best, (a + t * d - p).norm());
+    best = std::min(best, distanceToSegment(p, path_[k - 1], path_[k]));
   }
   return path_.size() == 1 ? (p - path_.front()).norm() : best;
 }
@@ -49,8 +46,7 @@ ControlCommand PathFollower::update(const Eigen::Isometry3d& T_world_vehicle, do
     return {-last_steer_, -0.5, 0.0};
   }
   const Vec2 p = T_world_vehicle.translation().head<2>();
-  const Eigen::Vector3d x_axis = T_world_vehicle.linear().col(0);
-  const double yaw = std::atan2(x_axis.y(), x_axis.x());
+  const double yaw = yawOf(T_world_vehicle.linear());
   // Progress: the nearest point of the path ahead of the current progress (monotone, so a
   // path that passes near itself is not skipped).
   double best = 1e30, best_s = progress_;

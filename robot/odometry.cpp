@@ -4,6 +4,10 @@
 
 namespace mineloop::robot {
 
+Pose2 Pose2::planar(const Eigen::Isometry3d& T) {
+  return {T.translation().x(), T.translation().y(), yawOf(T.linear())};
+}
+
 Eigen::Isometry2d Pose2::matrix() const {
   Eigen::Isometry2d T = Eigen::Isometry2d::Identity();
   T.linear() = Eigen::Rotation2Dd(yaw).toRotationMatrix();

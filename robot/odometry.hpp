@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 
+#include "common/geometry.hpp"
 #include "common/rng.hpp"
 
 namespace mineloop::robot {
@@ -22,6 +23,8 @@ struct OdometrySettings {
 /// A planar odometry pose: x, y [m], yaw [rad], in the odometry frame (the start pose).
 struct Pose2 {
   double x = 0.0, y = 0.0, yaw = 0.0;
+  /// The planar part of a 3D pose: x, y and the heading of its x axis.
+  static Pose2 planar(const Eigen::Isometry3d& T);
   Eigen::Isometry2d matrix() const;
   /// The pose as a gravity-aligned 3D transform (z = 0, no roll or pitch).
   Eigen::Isometry3d matrix3() const;

@@ -67,7 +67,8 @@ Route planRoute(const worldgen::Topology& topo) {
       slot_end[j][k] = 2 * c + end;
     }
   }
-  // Arc a = 2c + dir leaves through end (2c + dir) and enters through end (2c + 1 - dir).
+  // Arc a = 2c + dir leaves through end (2c + dir) and enters through end (2c + 1 - dir), so
+  // the arc that leaves through corridor end e is arc e.
   auto tail = [&](int a) {
     const auto& C = topo.corridors[a / 2];
     return a % 2 == 0 ? C.from : C.to;
@@ -77,7 +78,6 @@ Route planRoute(const worldgen::Topology& topo) {
     return a % 2 == 0 ? C.to : C.from;
   };
   auto entrySlot = [&](int a) { return slot_of_end[a ^ 1]; };
-  auto arcLeaving = [&](int end) { return end; };  // leaving through end e is arc e
   std::vector<int> succ(2 * nc, -1);
   int arcs = 0;
   for (int c = 0; c < nc; ++c) {
@@ -92,7 +92,7 @@ Route planRoute(const worldgen::Topology& topo) {
       do {
         k = (k + 1) % deg;
       } while (slot_end[v][k] < 0);
-      succ[a] = arcLeaving(slot_end[v][k]);
+      succ[a] = slot_end[v][k];
       ++arcs;
     }
   }

@@ -12,21 +12,12 @@
 namespace mineloop::robot {
 namespace {
 
-double yawOf(const Eigen::Isometry3d& T) {
-  return std::atan2(T.linear()(1, 0), T.linear()(0, 0));
-}
-
-Eigen::Isometry2d planar(const Eigen::Isometry3d& T) {
-  return Pose2{T.translation().x(), T.translation().y(), yawOf(T)}.matrix();
-}
-
 /// One arrival while its local map is still being built.
 struct Pending {
   Observation obs;
   std::vector<ScanSlice> scans_odom;   ///< 2D scans in the odometry frame
   std::vector<Eigen::Vector3f> raw3d;  ///< 3D sweep in the vehicle frame at the stop
   double stop_distance = 0.0;          ///< odometry distance at the stop [m]
-  bool stopped = false;
 };
 
 class Survey {
@@ -110,15 +101,21 @@ class Survey {
     }
   }
 
+  /// Counts the scan's rays (beams times sub-rays) into the result, and passes it on.
+  sensors::LaserScan counted(const sensors::Lms200& laser, sensors::LaserScan scan) {
+    result_.rays +=
+        scan.returns.size() * static_cast<std::size_t>(laser.settings().noise.divergence_rays);
+    return scan;
+  }
+
   /// Both lasers' horizontal scans at the current pose, into every local map being built.
   void scanPair(bool approaching, Pending* current) {
     const Eigen::Isometry3d T_world_vehicle = vehicle_->pose();
     const Eigen::Isometry2d T_odom_vehicle = odo_.pose().matrix();
     std::vector<ScanSlice> slices;
     for (const sensors::Lms200* laser : {&front_, &back_}) {
-      const sensors::LaserScan scan = laser->scan2d(scene_, T_world_vehicle, seed_, scan_stream_++);
-      result_.rays +=
-          scan.returns.size() * static_cast<std::size_t>(laser->settings().noise.divergence_rays);
+      const sensors::LaserScan scan =
+          counted(*laser, laser->scan2d(scene_, T_world_vehicle, seed_, scan_stream_++));
       ScanSlice slice;
       slice.origin = T_odom_vehicle * laser->settings().T_vehicle_mount.translation().head<2>();
       for (const sensors::LaserReturn& r : scan.returns) {
@@ -128,7 +125,7 @@ class Survey {
       slices.push_back(std::move(slice));
     }
     for (Pending& p : pending_) {
-      if (p.stopped && odo_.distance() - p.stop_distance <= s_.depart) {
+      if (odo_.distance() - p.stop_distance <= s_.depart) {
         p.scans_odom.insert(p.scans_odom.end(), slices.begin(), slices.end());
       }
     }
@@ -170,13 +167,12 @@ class Survey {
     current.obs.time = vehicle_->time();
     current.obs.arrival_heading = odo_.pose().yaw;
     current.obs.odom_local = odo_.pose();
-    current.obs.truth.T_world_vehicle = vehicle_->pose();
-    scanPair(true, &current);
     const Eigen::Isometry3d T_world_vehicle = vehicle_->pose();
+    current.obs.truth.T_world_vehicle = T_world_vehicle;
+    scanPair(true, &current);
     for (const sensors::Lms200* laser : {&front_, &back_}) {
-      const sensors::LaserScan scan = laser->scan3d(scene_, T_world_vehicle, seed_, scan_stream_++);
-      result_.rays +=
-          scan.returns.size() * static_cast<std::size_t>(laser->settings().noise.divergence_rays);
+      const sensors::LaserScan scan =
+          counted(*laser, laser->scan3d(scene_, T_world_vehicle, seed_, scan_stream_++));
       for (const sensors::LaserReturn& r : scan.returns) {
         if (r.valid()) current.raw3d.push_back(r.point_vehicle);
       }
@@ -184,7 +180,6 @@ class Survey {
     const double sweep = front_.settings().tiltSteps() * front_.settings().scanPeriod();
     for (double t = 0.0; t < sweep; t += s_.vehicle.step) step({0.0, 0.0, 1.0});
     scanPair(true, &current);
-    current.stopped = true;
     current.stop_distance = odo_.distance();
     pending_.push_back(std::move(current));
   }
@@ -213,7 +208,7 @@ class Survey {
       // The survey map is placed with odometry (and the chassis tilt an inclinometer gives).
       const Eigen::Isometry3d& T_true = obs.truth.T_world_vehicle;
       const Eigen::Matrix3d tilt =
-          Eigen::AngleAxisd(-yawOf(T_true), Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+          Eigen::AngleAxisd(-yawOf(T_true.linear()), Eigen::Vector3d::UnitZ()).toRotationMatrix() *
           T_true.linear();
       Eigen::Isometry3d T_odom_vehicle = obs.odom_local.matrix3();
       T_odom_vehicle.linear() = T_odom_vehicle.linear() * tilt;
@@ -233,7 +228,7 @@ class Survey {
     const worldgen::Junction& J = mine_.topology.junctions.at(obs.truth.junction);
     obs.truth.degree = J.degree;
     obs.truth.radius = J.radius;
-    obs.truth.node_world = planar(obs.truth.T_world_vehicle) * obs.node.position;
+    obs.truth.node_world = Pose2::planar(obs.truth.T_world_vehicle).matrix() * obs.node.position;
     obs.truth.position_error = (obs.truth.node_world - J.position).norm();
     obs.truth.radius_error = std::abs(obs.node.radius - J.radius);
     result_.observations.push_back(std::move(obs));

@@ -83,8 +83,8 @@ Vehicle::Vehicle(const TriMesh& mesh, const Eigen::Isometry3d& T_world_start,
       std::make_unique<btBoxShape>(bt({0.5 * s.length, 0.5 * s.width, 0.5 * s.chassis_height}));
   btTransform start;
   start.setIdentity();
-  const double yaw = std::atan2(T_world_start.linear()(1, 0), T_world_start.linear()(0, 0));
-  start.setRotation(btQuaternion(btVector3(0, 0, 1), static_cast<btScalar>(yaw)));
+  start.setRotation(
+      btQuaternion(btVector3(0, 0, 1), static_cast<btScalar>(yawOf(T_world_start.linear()))));
   start.setOrigin(bt({p.x(), p.y(), floor_z + m.ground_offset + 0.02}));
   m.motion = std::make_unique<btDefaultMotionState>(start);
   btVector3 inertia(0, 0, 0);

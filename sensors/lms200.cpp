@@ -154,9 +154,6 @@ LaserScan Lms200::scanLinesMoving(const RaycastScene& scene, const VehiclePath& 
   const double inv_resolution = s.range_resolution > 0.0 ? 1.0 / s.range_resolution : 0.0;
   const Eigen::Matrix3f R_vehicle_mount = s.T_vehicle_mount.linear().cast<float>();
   const Eigen::Vector3f t_vehicle_mount = s.T_vehicle_mount.translation().cast<float>();
-  // One uniform decides dropout (u < p_drop) and dust (u in the top dust * (1 - p_drop)):
-  // the same probabilities as two independent draws, with one draw.
-  const double dust = noise.dust;
 
   // One random stream per fixed chunk of beams: the same numbers whatever the thread count.
   constexpr std::size_t kChunk = 256;
@@ -254,13 +251,15 @@ LaserScan Lms200::scanLinesMoving(const RaycastScene& scene, const VehiclePath& 
       const double p_drop = std::min(
           1.0, noise.dropout + noise.dropout_incidence * (1.0 - cos_inc) * (1.0 - cos_inc) +
                    noise.dropout_range * range_frac * range_frac);
-      if (p_drop > 0.0 || dust > 0.0) {
+      // One uniform decides dropout (u < p_drop) and dust (u in the top dust * (1 - p_drop)):
+      // the same probabilities as two independent draws, with one draw.
+      if (p_drop > 0.0 || noise.dust > 0.0) {
         const double u = rng.uniform();
         if (u < p_drop) {
           out.flags |= LaserReturn::kDropout;
           continue;
         }
-        if (u >= 1.0 - dust * (1.0 - p_drop)) {
+        if (u >= 1.0 - noise.dust * (1.0 - p_drop)) {
           range = rng.uniform(s.min_range,
                               std::max(s.min_range, std::min(noise.dust_max_range, range)));
           out.flags |= LaserReturn::kDust;
