@@ -113,6 +113,26 @@ NodeDetection detectNode(const LocalMap2d& map, const Eigen::Vector2d& query,
   // 1. Occupancy with ray-traced free space: hits where beams end, passes where they cross.
   std::vector<std::uint32_t> hits(cells, 0), passes(cells, 0);
   std::vector<Eigen::Vector2d> point_sum(cells, Eigen::Vector2d::Zero());
+  // Bresenham from `o` towards `e`, calling `visit(cell)` on each cell before `e` until it
+  // returns false.
+  auto trace = [&](const Eigen::Vector2i& o, const Eigen::Vector2i& e, auto&& visit) {
+    int x = o.x(), y = o.y();
+    const int dx = std::abs(e.x() - x), dy = -std::abs(e.y() - y);
+    const int sx = x < e.x() ? 1 : -1, sy = y < e.y() ? 1 : -1;
+    int err = dx + dy;
+    while (!(x == e.x() && y == e.y())) {
+      if (g.inside(x, y) && !visit(g.index(x, y))) return;
+      const int e2 = 2 * err;
+      if (e2 >= dy) {
+        err += dy;
+        x += sx;
+      }
+      if (e2 <= dx) {
+        err += dx;
+        y += sy;
+      }
+    }
+  };
   for (const ScanSlice& scan : map.scans) {
     const Eigen::Vector2i o = g.cell(scan.origin);
     for (const Eigen::Vector2d& p : scan.points) {
@@ -121,23 +141,22 @@ NodeDetection detectNode(const LocalMap2d& map, const Eigen::Vector2d& query,
         ++hits[g.index(e.x(), e.y())];
         point_sum[g.index(e.x(), e.y())] += p;
       }
-      // Bresenham from the laser to the cell before the return.
-      int x = o.x(), y = o.y();
-      const int dx = std::abs(e.x() - x), dy = -std::abs(e.y() - y);
-      const int sx = x < e.x() ? 1 : -1, sy = y < e.y() ? 1 : -1;
-      int err = dx + dy;
-      while (!(x == e.x() && y == e.y())) {
-        if (g.inside(x, y)) ++passes[g.index(x, y)];
-        const int e2 = 2 * err;
-        if (e2 >= dy) {
-          err += dy;
-          x += sx;
-        }
-        if (e2 <= dx) {
-          err += dx;
-          y += sy;
-        }
-      }
+      trace(o, e, [&](int c) {
+        ++passes[c];
+        return true;
+      });
+    }
+  }
+  // Beams without a return, after all returns are in: they stop at the first cell that holds
+  // a return, so a dropout on a wall does not clear the inside of the pillar behind it.
+  for (const ScanSlice& scan : map.scans) {
+    const Eigen::Vector2i o = g.cell(scan.origin);
+    for (const Eigen::Vector2d& p : scan.misses) {
+      trace(o, g.cell(p), [&](int c) {
+        if (hits[c] > 0) return false;
+        ++passes[c];
+        return true;
+      });
     }
   }
   std::vector<char> occupied(cells, 0), known_free(cells, 0);
@@ -390,6 +409,7 @@ NodeDetection detectNode(const LocalMap2d& map, const Eigen::Vector2d& query,
     return headings;
   };
   const double rho = s.circle_factor * out.radius + spread;
+  out.circle_radius = rho;
   std::vector<std::pair<double, int>> all;  // heading, circle
   for (int ring = 0; ring < 3; ++ring) {
     for (double h : crossings(rho + 0.5 * ring)) all.emplace_back(h, ring);
@@ -425,6 +445,23 @@ NodeDetection detectNode(const LocalMap2d& map, const Eigen::Vector2d& query,
   std::sort(out.headings.begin(), out.headings.end());
   out.degree = static_cast<int>(out.headings.size());
   out.coverage = angularCoverage(map.points(), out.position, s.coverage_range, s.coverage_bins);
+  if (s.keep_grid) {
+    DetectionGrid& dg = out.grid;
+    dg.width = g.w;
+    dg.height = g.h;
+    dg.resolution = g.res;
+    dg.origin = g.lo;
+    dg.cells.assign(cells, DetectionGrid::kUnknown);
+    for (std::size_t c = 0; c < cells; ++c) {
+      if (occupied[c])
+        dg.cells[c] = DetectionGrid::kOccupied;
+      else if (skeleton[c])
+        dg.cells[c] = DetectionGrid::kSkeleton;
+      else if (known_free[c])
+        dg.cells[c] = DetectionGrid::kFree;
+    }
+    for (int c : meet_cells) dg.cells[c] = DetectionGrid::kMeet;
+  }
   return out;
 }
 

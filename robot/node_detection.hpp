@@ -18,6 +18,10 @@ namespace mineloop::robot {
 struct ScanSlice {
   Eigen::Vector2d origin = Eigen::Vector2d::Zero();  ///< [m]
   std::vector<Eigen::Vector2d> points;               ///< returns [m]
+  /// Where beams without a return end at the laser's maximum range [m]. They clear free
+  /// space up to the first cell where something was sensed: down a corridor longer than
+  /// the range, nothing else would.
+  std::vector<Eigen::Vector2d> misses;
 };
 
 struct LocalMap2d {
@@ -38,6 +42,17 @@ struct NodeDetectionSettings {
   double circle_factor = 1.25;   ///< degree circle radius = this * node radius (+ cluster spread)
   double coverage_range = 30.0;  ///< [m] returns counted for angular coverage (max range)
   int coverage_bins = 72;        ///< 5 deg bins
+  bool keep_grid = false;        ///< return the classified grid (for pictures and debugging)
+};
+
+/// The grid detection worked on, one byte per cell, row after row from `origin` (the corner
+/// of cell 0): what each cell was classified as.
+struct DetectionGrid {
+  enum Cell : unsigned char { kUnknown = 0, kFree = 1, kOccupied = 2, kSkeleton = 3, kMeet = 4 };
+  int width = 0, height = 0;
+  double resolution = 0.0;                           ///< [m]
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();  ///< [m]
+  std::vector<unsigned char> cells;
 };
 
 struct NodeDetection {
@@ -48,6 +63,8 @@ struct NodeDetection {
   int meet_points = 0;           ///< GVD vertices merged into the node (0 for degree <= 2)
   std::vector<double> headings;  ///< direction of each branch at the circle [rad], ascending
   double coverage = 0.0;         ///< fraction of angular bins around the node with returns
+  double circle_radius = 0.0;    ///< [m] innermost degree circle
+  DetectionGrid grid;            ///< filled when NodeDetectionSettings::keep_grid
 };
 
 /// Detects the node nearest `query` (e.g. where the robot stopped) in the local map.

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <memory>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 
@@ -118,9 +119,17 @@ class Survey {
           counted(*laser, laser->scan2d(scene_, T_world_vehicle, seed_, scan_stream_++));
       ScanSlice slice;
       slice.origin = T_odom_vehicle * laser->settings().T_vehicle_mount.translation().head<2>();
+      const sensors::LaserSettings& ls = laser->settings();
       for (const sensors::LaserReturn& r : scan.returns) {
-        if (r.valid())
+        if (r.valid()) {
           slice.points.push_back(T_odom_vehicle * r.point_vehicle.head<2>().cast<double>());
+        } else {
+          // A beam without a return, out to the maximum range along its nominal direction.
+          const double b = r.beam_deg * std::numbers::pi / 180.0;
+          const Eigen::Vector3d end_vehicle =
+              ls.T_vehicle_mount * (ls.max_range * Eigen::Vector3d(std::cos(b), std::sin(b), 0.0));
+          slice.misses.push_back(T_odom_vehicle * end_vehicle.head<2>());
+        }
       }
       slices.push_back(std::move(slice));
     }
@@ -192,6 +201,7 @@ class Survey {
     for (ScanSlice& slice : p.scans_odom) {
       slice.origin = T_local_odom * slice.origin;
       for (Eigen::Vector2d& q : slice.points) q = T_local_odom * q;
+      for (Eigen::Vector2d& q : slice.misses) q = T_local_odom * q;
     }
     obs.map.scans = std::move(p.scans_odom);
     obs.node = detectNode(obs.map, Eigen::Vector2d::Zero(), s_.detection);

@@ -11,12 +11,26 @@
 #include <map>
 #include <numbers>
 #include <set>
+#include <tuple>
 #include <unordered_map>
 
 #include "common/error.hpp"
 
 namespace mineloop::worldgen {
 namespace {
+
+/// Canonical order of the topology's parts. The segment Delaunay graph of a degenerate
+/// layout (four co-circular pillar corners at every crossing of a uniform grid) is not
+/// unique, and which triangulation CGAL builds depends on the heap layout; so the order in
+/// which chains are walked, and with it the corridor ids, must not. Keys are coordinates
+/// rounded to a micrometre, so last-bit differences do not reorder exact ties.
+long long quantized(double v) {
+  return std::llround(v * 1e6);
+}
+
+std::pair<long long, long long> quantized(const Vec2& p) {
+  return {quantized(p.x()), quantized(p.y())};
+}
 
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using EK = CGAL::Simple_cartesian<CGAL::Exact_rational>;
@@ -103,7 +117,8 @@ std::vector<Vec2> sampleParabola(const Vec2& focus, const Vec2& s0, const Vec2& 
 /// degree >= 3. What is left of a blocked corridor then ends at a dead end, as in Choset's
 /// GVD. Vertices are renumbered in their original order.
 /// The graph without the removed vertices; ids keep their order. `new_id` maps old to new.
-RawGraph compact(const RawGraph& g, const std::vector<bool>& removed, std::vector<int>* new_id_out) {
+RawGraph compact(const RawGraph& g, const std::vector<bool>& removed,
+                 std::vector<int>* new_id_out) {
   const int n = static_cast<int>(g.position.size());
   RawGraph out;
   std::vector<int> new_id(n, -1);
@@ -205,8 +220,8 @@ void equidistantOnLine(const Vec2& Q, const Vec2& w, const Vec2& P, const Vec2& 
   // |Q + s w - P|^2 = (n.(Q + s w - o))^2
   const Vec2 m = Q - P;
   const double a = n.dot(Q - o), b = n.dot(w);
-  for (double s : quadraticRoots(w.squaredNorm() - b * b, 2.0 * (m.dot(w) - a * b),
-                                 m.squaredNorm() - a * a)) {
+  for (double s :
+       quadraticRoots(w.squaredNorm() - b * b, 2.0 * (m.dot(w) - a * b), m.squaredNorm() - a * a)) {
     out.push_back(Q + s * w);
   }
 }
@@ -236,11 +251,13 @@ bool robustVertex(const PlainSite* sites, Vec2& vertex, EmptyCircle&& empty_circ
   for (int k = 0; k < 3; ++k) (sites[k].is_point ? points : segments).push_back(&sites[k]);
   if (points.size() == 3) {
     const Vec2 a = points[0]->a, b = points[1]->a, c = points[2]->a;
-    const double d = 2.0 * (a.x() * (b.y() - c.y()) + b.x() * (c.y() - a.y()) + c.x() * (a.y() - b.y()));
+    const double d =
+        2.0 * (a.x() * (b.y() - c.y()) + b.x() * (c.y() - a.y()) + c.x() * (a.y() - b.y()));
     if (std::abs(d) > 1e-15) {
       const double a2 = a.squaredNorm(), b2 = b.squaredNorm(), c2 = c.squaredNorm();
-      candidates.emplace_back((a2 * (b.y() - c.y()) + b2 * (c.y() - a.y()) + c2 * (a.y() - b.y())) / d,
-                              (a2 * (c.x() - b.x()) + b2 * (a.x() - c.x()) + c2 * (b.x() - a.x())) / d);
+      candidates.emplace_back(
+          (a2 * (b.y() - c.y()) + b2 * (c.y() - a.y()) + c2 * (a.y() - b.y())) / d,
+          (a2 * (c.x() - b.x()) + b2 * (a.x() - c.x()) + c2 * (b.x() - a.x())) / d);
     }
   } else if (points.size() == 2) {
     // On the perpendicular bisector of the two points, at equal distance from the line.
@@ -299,7 +316,9 @@ RawGraph buildRawGraph(const std::vector<GvdObstacle>& obstacles) {
     for (std::size_t k = 0; k < o.outline.size(); ++k) {
       const Vec2& p = o.outline[k];
       points.emplace_back(p.x(), p.y());
-      if (!where.emplace(PointKey{p.x(), p.y()}, VertexRef{static_cast<int>(oi), static_cast<int>(k)})
+      if (!where
+               .emplace(PointKey{p.x(), p.y()},
+                        VertexRef{static_cast<int>(oi), static_cast<int>(k)})
                .second) {
         throw InputError("two rib vertices coincide: obstacles must be disjoint");
       }
@@ -398,8 +417,13 @@ RawGraph buildRawGraph(const std::vector<GvdObstacle>& obstacles) {
       const Vec2 focus(pt.point().x(), pt.point().y());
       const Vec2 q0(sg.source().x(), sg.source().y()), q1(sg.target().x(), sg.target().y());
       const int lo_id = std::min(a, b), hi_id = std::max(a, b);
+      // Sampled from the lexicographically smaller end, so the points do not depend on
+      // the vertex numbering (canonical order, see canonicalizeCorridors).
+      const bool forward = quantized(g.position[lo_id]) <= quantized(g.position[hi_id]);
       std::vector<Vec2> pts =
-          sampleParabola(focus, q0, q1, g.position[lo_id], g.position[hi_id], 0.25);
+          forward ? sampleParabola(focus, q0, q1, g.position[lo_id], g.position[hi_id], 0.25)
+                  : sampleParabola(focus, q0, q1, g.position[hi_id], g.position[lo_id], 0.25);
+      if (!forward) std::reverse(pts.begin(), pts.end());
       if (!pts.empty()) g.arcs[{lo_id, hi_id}] = std::move(pts);
     }
   }
@@ -429,7 +453,6 @@ RawGraph buildRawGraph(const std::vector<GvdObstacle>& obstacles) {
   std::vector<bool> solid(g.position.size(), false);
   for (std::size_t v = 0; v < g.position.size(); ++v) {
     solid[v] = !g.position[v].allFinite() || (g.clearance[v] > 1e-6 && !inFree(g.position[v]));
-
   }
   return pruneContactBranches(compact(g, solid, nullptr));
 }
@@ -460,7 +483,9 @@ class PointGrid {
     return {static_cast<long>(std::floor(p.x() / cell_)),
             static_cast<long>(std::floor(p.y() / cell_))};
   }
-  static long long pack(long x, long y) { return (static_cast<long long>(x) << 32) ^ (y & 0xFFFFFFFF); }
+  static long long pack(long x, long y) {
+    return (static_cast<long long>(x) << 32) ^ (y & 0xFFFFFFFF);
+  }
   long long key(const Vec2& p) const {
     const auto [x, y] = cellOf(p);
     return pack(x, y);
@@ -494,7 +519,8 @@ std::vector<Bend> findBends(const std::vector<Vec2>& line, double skip_start, do
   std::vector<Bend> out;
   if (line.size() < 3) return out;
   std::vector<double> cum(line.size(), 0.0);
-  for (std::size_t k = 1; k < line.size(); ++k) cum[k] = cum[k - 1] + (line[k] - line[k - 1]).norm();
+  for (std::size_t k = 1; k < line.size(); ++k)
+    cum[k] = cum[k - 1] + (line[k] - line[k - 1]).norm();
   if (!std::isfinite(cum.back())) return out;
   const double w = settings.bend_window, step = 0.25;
   const double threshold = settings.bend_angle_deg * std::numbers::pi / 180.0;
@@ -520,6 +546,75 @@ std::vector<Bend> findBends(const std::vector<Vec2>& line, double skip_start, do
   return out;
 }
 
+/// The point at fraction `f` of a polyline's length.
+Vec2 alongPolyline(const std::vector<Vec2>& line, double f) {
+  double total = 0.0;
+  for (std::size_t k = 1; k < line.size(); ++k) total += (line[k] - line[k - 1]).norm();
+  double want = f * total;
+  for (std::size_t k = 1; k < line.size(); ++k) {
+    const double len = (line[k] - line[k - 1]).norm();
+    if (want <= len && len > 0.0) return line[k - 1] + (want / len) * (line[k] - line[k - 1]);
+    want -= len;
+  }
+  return line.back();
+}
+
+/// A heading in (-pi, pi]: a corridor running exactly west is +pi whatever the sign of the
+/// rounding in its direction.
+double canonicalHeading(double h) {
+  h = std::remainder(h, 2.0 * std::numbers::pi);
+  return h <= -std::numbers::pi + 1e-9 ? h + 2.0 * std::numbers::pi : h;
+}
+
+/// Orients each corridor from the lower junction id to the higher (a loop through one
+/// junction by the lexicographic order of its quarter points), sorts corridors by their
+/// ends and their midpoint, renumbers them and remaps the junctions' corridor lists.
+void canonicalizeCorridors(std::vector<Corridor>& corridors, std::vector<Junction>& junctions) {
+  using Key = std::tuple<int, int, std::pair<long long, long long>>;
+  for (Corridor& c : corridors) {
+    bool flip = c.from > c.to && c.to >= 0;
+    if (c.from == c.to && c.polyline.size() >= 2) {
+      flip =
+          quantized(alongPolyline(c.polyline, 0.75)) < quantized(alongPolyline(c.polyline, 0.25));
+    }
+    if (flip) {
+      std::swap(c.from, c.to);
+      std::reverse(c.polyline.begin(), c.polyline.end());
+    }
+  }
+  std::vector<Key> keys;
+  for (const Corridor& c : corridors) {
+    keys.emplace_back(c.from, c.to, quantized(alongPolyline(c.polyline, 0.5)));
+  }
+  std::vector<int> order(corridors.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return keys[a] < keys[b]; });
+  std::vector<int> new_id(corridors.size());
+  std::vector<Corridor> sorted;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    new_id[order[k]] = static_cast<int>(k);
+    sorted.push_back(std::move(corridors[order[k]]));
+    sorted.back().id = static_cast<int>(k);
+  }
+  corridors = std::move(sorted);
+  for (Junction& j : junctions) {
+    std::vector<std::size_t> idx(j.headings.size());
+    for (std::size_t t = 0; t < idx.size(); ++t) {
+      idx[t] = t;
+      j.corridors[t] = new_id[j.corridors[t]];
+    }
+    std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) {
+      return j.headings[a] != j.headings[b] ? j.headings[a] < j.headings[b]
+                                            : j.corridors[a] < j.corridors[b];
+    });
+    const Junction copy = j;
+    for (std::size_t t = 0; t < idx.size(); ++t) {
+      j.headings[t] = copy.headings[idx[t]];
+      j.corridors[t] = copy.corridors[idx[t]];
+    }
+  }
+}
+
 }  // namespace
 
 double clearanceAt(const std::vector<GvdObstacle>& obstacles, const Vec2& p) {
@@ -531,7 +626,8 @@ double clearanceAt(const std::vector<GvdObstacle>& obstacles, const Vec2& p) {
       lo = lo.cwiseMin(v);
       hi = hi.cwiseMax(v);
     }
-    const bool inside_box = p.x() >= lo.x() && p.x() <= hi.x() && p.y() >= lo.y() && p.y() <= hi.y();
+    const bool inside_box =
+        p.x() >= lo.x() && p.x() <= hi.x() && p.y() >= lo.y() && p.y() <= hi.y();
     if (!inside_box) {
       const Vec2 d = (lo - p).cwiseMax(p - hi).cwiseMax(Vec2::Zero());
       if (d.norm() >= best) continue;
@@ -622,7 +718,8 @@ Topology computeTopology(const std::vector<GvdObstacle>& obstacles, const GvdSet
     UnionFind uf(static_cast<std::size_t>(n));
     for (int m : meets) {
       grid.near(g.position[m], [&](int o) {
-        if ((g.position[m] - g.position[o]).norm() < g.clearance[m] + g.clearance[o]) uf.unite(m, o);
+        if ((g.position[m] - g.position[o]).norm() < g.clearance[m] + g.clearance[o])
+          uf.unite(m, o);
       });
     }
     std::map<std::size_t, int> root_to_cluster;
@@ -647,11 +744,12 @@ Topology computeTopology(const std::vector<GvdObstacle>& obstacles, const GvdSet
   // Junctions from clusters.
   std::vector<Junction> junctions(cluster_meets.size());
   for (std::size_t c = 0; c < cluster_meets.size(); ++c) {
+    // Summed in coordinate order, so the mean does not depend on the vertex numbering.
+    for (int m : cluster_meets[c]) junctions[c].vertices.push_back(g.position[m]);
+    std::sort(junctions[c].vertices.begin(), junctions[c].vertices.end(),
+              [](const Vec2& a, const Vec2& b) { return quantized(a) < quantized(b); });
     Vec2 sum = Vec2::Zero();
-    for (int m : cluster_meets[c]) {
-      sum += g.position[m];
-      junctions[c].vertices.push_back(g.position[m]);
-    }
+    for (const Vec2& v : junctions[c].vertices) sum += v;
     junctions[c].position = sum / static_cast<double>(cluster_meets[c].size());
     junctions[c].radius = clearanceAt(obstacles, junctions[c].position);
     junctions[c].meet_points = static_cast<int>(cluster_meets[c].size());
@@ -787,7 +885,7 @@ Topology computeTopology(const std::vector<GvdObstacle>& obstacles, const GvdSet
     }
     if ((far - near).norm() < 1e-6) near = e.outward.front();
     if ((far - near).norm() < 1e-6) near = j.position;
-    j.headings.push_back(std::atan2(far.y() - near.y(), far.x() - near.x()));
+    j.headings.push_back(canonicalHeading(std::atan2(far.y() - near.y(), far.x() - near.x())));
     j.corridors.push_back(e.corridor);
     ++j.degree;
   }
@@ -811,27 +909,14 @@ Topology computeTopology(const std::vector<GvdObstacle>& obstacles, const GvdSet
     const Vec2 &pa = junctions[a].position, &pb = junctions[b].position;
     const int aa = anchorOf(pa), ab = anchorOf(pb);
     if (aa != ab) return aa < ab;
-    if (pa.x() != pb.x()) return pa.x() < pb.x();
-    return pa.y() < pb.y();
+    return quantized(pa) < quantized(pb);
   });
   std::vector<int> new_id(junctions.size());
   for (std::size_t k = 0; k < order.size(); ++k) new_id[order[k]] = static_cast<int>(k);
   for (std::size_t k = 0; k < order.size(); ++k) {
     Junction j = junctions[order[k]];
     j.id = static_cast<int>(k);
-    // Incident corridors sorted by heading.
-    std::vector<std::size_t> idx(j.headings.size());
-    for (std::size_t t = 0; t < idx.size(); ++t) idx[t] = t;
-    std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) {
-      return j.headings[a] != j.headings[b] ? j.headings[a] < j.headings[b]
-                                            : j.corridors[a] < j.corridors[b];
-    });
-    Junction sorted = j;
-    for (std::size_t t = 0; t < idx.size(); ++t) {
-      sorted.headings[t] = j.headings[idx[t]];
-      sorted.corridors[t] = j.corridors[idx[t]];
-    }
-    topo.junctions.push_back(std::move(sorted));
+    topo.junctions.push_back(std::move(j));  // corridors sorted by heading below
   }
   for (const Stub& st : stubs) {
     DeadEnd d = st.dead_end;
@@ -840,10 +925,18 @@ Topology computeTopology(const std::vector<GvdObstacle>& obstacles, const GvdSet
     d.junction = c >= 0 ? new_id[c] : -1;
     topo.dead_ends.push_back(d);
   }
+  std::sort(topo.dead_ends.begin(), topo.dead_ends.end(), [](const DeadEnd& a, const DeadEnd& b) {
+    return std::pair(a.junction, quantized(a.position)) <
+           std::pair(b.junction, quantized(b.position));
+  });
+  for (std::size_t k = 0; k < topo.dead_ends.size(); ++k)
+    topo.dead_ends[k].id = static_cast<int>(k);
   for (std::size_t c = 0; c < corridors.size(); ++c) {
     corridors[c].from = corridor_clusters[c].first >= 0 ? new_id[corridor_clusters[c].first] : -1;
     corridors[c].to = corridor_clusters[c].second >= 0 ? new_id[corridor_clusters[c].second] : -1;
   }
+
+  canonicalizeCorridors(corridors, topo.junctions);
 
   // Bends along corridors, away from the junctions at their ends.
   for (const Corridor& c : corridors) {
@@ -853,13 +946,13 @@ Topology computeTopology(const std::vector<GvdObstacle>& obstacles, const GvdSet
       twice.insert(twice.end(), c.polyline.begin() + 1, c.polyline.end());
       for (const Bend& b : findBends(twice, 0.0, 0.0, settings, c.id)) {
         bool dup = false;
-        for (const Bend& o : topo.bends) dup |= (o.position - b.position).norm() < 2.0 * settings.bend_window;
+        for (const Bend& o : topo.bends)
+          dup |= (o.position - b.position).norm() < 2.0 * settings.bend_window;
         if (!dup) topo.bends.push_back(b);
       }
       continue;
     }
-    const double skip_start =
-        c.from >= 0 ? 1.5 * topo.junctions[c.from].radius : 0.0;
+    const double skip_start = c.from >= 0 ? 1.5 * topo.junctions[c.from].radius : 0.0;
     const double skip_end = c.to >= 0 ? 1.5 * topo.junctions[c.to].radius : 0.0;
     for (const Bend& b : findBends(c.polyline, skip_start, skip_end, settings, c.id)) {
       topo.bends.push_back(b);

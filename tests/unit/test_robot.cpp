@@ -159,7 +159,8 @@ void rect(std::vector<Segment>& w, double x0, double y0, double x1, double y1) {
   for (int k = 0; k < 4; ++k) w.push_back({p[k], p[(k + 1) % 4]});
 }
 
-/// The exact 2D scan of the walls from `o`: 720 beams at 0.5 deg, 30 m range (brute force).
+/// The exact 2D scan of the walls from `o`: 720 beams at 0.5 deg, 30 m range (brute force);
+/// beams that hit nothing are misses.
 ScanSlice scanFrom(const std::vector<Segment>& walls, const Eigen::Vector2d& o) {
   ScanSlice s;
   s.origin = o;
@@ -176,7 +177,11 @@ ScanSlice scanFrom(const std::vector<Segment>& walls, const Eigen::Vector2d& o) 
       const double u = (d.x() * r.y() - d.y() * r.x()) / den;
       if (t > 1e-9 && u >= 0.0 && u <= 1.0) best = std::min(best, t);
     }
-    if (best < 30.0) s.points.push_back(o + best * d);
+    if (best < 30.0) {
+      s.points.push_back(o + best * d);
+    } else {
+      s.misses.push_back(o + 30.0 * d);
+    }
   }
   return s;
 }
@@ -204,6 +209,24 @@ TEST(NodeDetection, XJunctionOfFourPillars) {
   EXPECT_LT(n.position.norm(), 0.1);
   EXPECT_NEAR(n.radius, 3.0 * std::sqrt(2.0), 0.05);
   EXPECT_GT(n.coverage, 0.95);
+}
+
+TEST(NodeDetection, CorridorsLongerThanTheRangeAreClearedByBeamsWithoutReturn) {
+  // An X of four 60 m pillars, driven through along x only: down the y corridors nothing is
+  // within 30 m, and only the beams without a return say that they are free.
+  std::vector<Segment> w;
+  rect(w, -63, -63, -3, -3);
+  rect(w, 3, -63, 63, -3);
+  rect(w, -63, 3, -3, 63);
+  rect(w, 3, 3, 63, 63);
+  LocalMap2d map = mapOf(w, {{-10, 0.2}, {-6, 0.2}, {-2, 0.1}, {0, 0}, {2, -0.1}, {4, 0}});
+  const NodeDetection n = detectNode(map, Eigen::Vector2d(0, 0));
+  ASSERT_TRUE(n.found);
+  EXPECT_EQ(n.degree, 4);
+  EXPECT_LT(n.position.norm(), 0.1);
+  // The same map without the misses leaves the corridor centre lines unknown.
+  for (ScanSlice& s : map.scans) s.misses.clear();
+  EXPECT_NE(detectNode(map, Eigen::Vector2d(0, 0)).degree, 4);
 }
 
 TEST(NodeDetection, TJunctionAgainstTheRib) {

@@ -334,6 +334,31 @@ TEST(Determinism, SameSeedSameBytesDifferentSeedDifferentMine) {
   }
 }
 
+TEST(Determinism, UniformGridTopologyDoesNotDependOnTheHeapLayout) {
+  // Every crossing of a uniform grid is degenerate (four co-circular pillar corners), and the
+  // segment Delaunay graph CGAL builds for it depends on where its cells land in memory. The
+  // topology must not: same junctions, corridors (ids, ends, points) and headings, whatever
+  // was allocated before.
+  const MineSettings s = grid(2, 5, true);
+  const Topology reference = generateMine(s, 7).topology;
+  for (std::size_t pad = 8; pad <= 256; pad += 8) {
+    const std::vector<char> padding(pad, 1);
+    const Topology t = generateMine(s, 7).topology;
+    ASSERT_EQ(t.corridors.size(), reference.corridors.size());
+    for (std::size_t c = 0; c < t.corridors.size(); ++c) {
+      EXPECT_EQ(t.corridors[c].from, reference.corridors[c].from) << "pad " << pad;
+      EXPECT_EQ(t.corridors[c].to, reference.corridors[c].to) << "pad " << pad;
+      EXPECT_EQ(t.corridors[c].polyline, reference.corridors[c].polyline) << "pad " << pad;
+    }
+    ASSERT_EQ(t.junctions.size(), reference.junctions.size());
+    for (std::size_t j = 0; j < t.junctions.size(); ++j) {
+      EXPECT_EQ(t.junctions[j].position, reference.junctions[j].position) << "pad " << pad;
+      EXPECT_EQ(t.junctions[j].corridors, reference.junctions[j].corridors) << "pad " << pad;
+      EXPECT_EQ(t.junctions[j].headings, reference.junctions[j].headings) << "pad " << pad;
+    }
+  }
+}
+
 TEST(Determinism, StressLayoutDrawIsSeededAndKeepsTheMineConnected) {
   MineSettings s = grid(4, 4, false);
   s.stress.roof_fall = 0.4;
@@ -373,8 +398,10 @@ TEST(BadInput, ImpossibleGeometryIsRefusedWithTheKeyNamed) {
   EXPECT_THROW(generatePlan(wild, {}, 1), InputError);
   // Every corridor out of a corner cut: not connected.
   StressLayout cut;
-  cut.falls = {{CorridorSegment::Axis::kAlongY, 0, -1}, {CorridorSegment::Axis::kAlongX, -1, 0},
-               {CorridorSegment::Axis::kAlongY, 0, 0}, {CorridorSegment::Axis::kAlongX, 0, 0}};
+  cut.falls = {{CorridorSegment::Axis::kAlongY, 0, -1},
+               {CorridorSegment::Axis::kAlongX, -1, 0},
+               {CorridorSegment::Axis::kAlongY, 0, 0},
+               {CorridorSegment::Axis::kAlongX, 0, 0}};
   try {
     generatePlan(grid(2, 2, true), cut, 1);
     FAIL() << "no error";
