@@ -58,6 +58,7 @@ add_subdirectory(common)
 add_subdirectory(worldgen)
 add_subdirectory(sensors)
 add_subdirectory(robot)
+add_subdirectory(matcher)
 add_subdirectory(apps)
 
 if(MINELOOP_BUILD_TESTS)

@@ -6,10 +6,13 @@ add_library(mineloop_app
   map_figure.cpp
   commands.cpp
   survey_files.cpp
+  format.cpp
+  dataset.cpp
+  matching.cpp
 )
 target_link_libraries(mineloop_app
-  PUBLIC mineloop_worldgen mineloop_sensors mineloop_robot nlohmann_json::nlohmann_json
-  PRIVATE mineloop_warnings yaml-cpp)
+  PUBLIC mineloop_worldgen mineloop_sensors mineloop_robot mineloop_matcher nlohmann_json::nlohmann_json
+  PRIVATE mineloop_warnings yaml-cpp TBB::tbb)
 
 add_executable(mineloop main.cpp)
 target_link_libraries(mineloop PRIVATE mineloop_app mineloop_warnings CLI11::CLI11)

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <iostream>
 #include <map>
+#include <filesystem>
 #include <optional>
 
 #include <unistd.h>
@@ -13,6 +14,7 @@
 #include <chrono>
 
 #include "apps/commands.hpp"
+#include "apps/matching.hpp"
 #include "apps/scenario.hpp"
 #include "apps/survey_files.hpp"
 #include "common/error.hpp"
@@ -131,6 +133,30 @@ int survey(const Common& c, bool with_generation) {
   return 0;
 }
 
+/// `run`: every stage on a scenario (generation, survey of the test and training mines,
+/// training, matching under both protocols).
+int runAll(const Common& c) {
+  using namespace mineloop::app;
+  const Scenario scenario = loadScenarioFile(c.scenario, c.sets, c.checkedSeed());
+  RunAll run = runAllCommand(scenario, terminalProgress);
+  run.files.commit(c.out_dir);
+  const auto& s = run.summary;
+  std::cout << "ran '" << scenario.name << "' (seed " << scenario.seed << "): " << s["observations"]
+            << " observations, " << s["pairs"] << " ordered pairs, " << s["correct_pairs"]
+            << " correct; degree accuracy " << s["detection"]["degree_accuracy"] << "\n";
+  for (const char* protocol : {"held_out", "in_sample"}) {
+    if (!s.contains(protocol)) continue;
+    std::cout << "  " << protocol << ":";
+    for (const auto& row : s[protocol]["funnel"])
+      std::cout << " " << row["stage"].get<std::string>() << " " << row["incorrect"] << "/"
+                << row["correct"];
+    std::cout << " (incorrect/correct remaining)\n";
+  }
+  std::cout << "wrote " << c.out_dir
+            << "/{summary.json, table1.md, pairs.csv, model.json, dataset/, training/, ...}\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -145,7 +171,8 @@ int main(int argc, char** argv) {
       "generate", "Generate a mine: plan, truth topology (GVD), mesh and map picture");
   addCommon(cmd_generate, gen);
   CLI::App* cmd_run =
-      app.add_subcommand("run", "Run every stage that exists (generation, survey) on a scenario");
+      app.add_subcommand(
+          "run", "Run every stage on a scenario: generation, surveys, training, matching");
   addCommon(cmd_run, run);
   CLI::App* cmd_survey = app.add_subcommand(
       "survey", "Drive the robot through the mine: data set of node observations, OctoMap, tracks");
@@ -157,6 +184,26 @@ int main(int argc, char** argv) {
   addCommon(cmd_scan, scan_opts);
   cmd_scan->add_option("--pose", pose, "Vehicle pose in the mine frame: x,y,yaw [m, m, deg]")
       ->required();
+  std::vector<std::string> train_sets;
+  std::string train_out;
+  CLI::App* cmd_train = app.add_subcommand(
+      "train", "Learn per-degree thresholds and classifiers from labelled data sets");
+  cmd_train->add_option("datasets", train_sets, "Data set directories (DIR or DIR/dataset)")
+      ->required();
+  cmd_train->add_option("-o,--out", train_out, "Model file to write (model.json)")->required();
+  std::vector<std::string> train_sets_overrides;
+  cmd_train->add_option("--set", train_sets_overrides,
+                        "Matcher setting: --set matcher.key=value (repeatable)")
+      ->allow_extra_args(false);
+  std::string match_set, match_model, match_out;
+  CLI::App* cmd_match =
+      app.add_subcommand("match", "Match every ordered pair of a data set with a trained model");
+  cmd_match->add_option("dataset", match_set, "Data set directory (DIR or DIR/dataset)")
+      ->required();
+  cmd_match->add_option("--model", match_model, "Model file from `mineloop train`")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd_match->add_option("-o,--out", match_out, "Output directory")->required();
   CLI::App* cmd_schema =
       app.add_subcommand("schema", "Print every scenario key with type, unit, default and range");
   bool markdown = false;
@@ -171,7 +218,24 @@ int main(int argc, char** argv) {
 
   try {
     if (*cmd_generate) return generate(gen);
-    if (*cmd_run) return survey(run, true);
+    if (*cmd_run) return runAll(run);
+    if (*cmd_train) {
+      std::string report;
+      const mineloop::app::OutputSet files =
+          mineloop::app::runTrainCommand(train_sets, train_out, train_sets_overrides, &report);
+      const std::filesystem::path out(train_out);
+      files.commit(out.has_parent_path() ? out.parent_path() : std::filesystem::path("."));
+      std::cout << report << "\nwrote " << train_out << "\n";
+      return 0;
+    }
+    if (*cmd_match) {
+      std::string report;
+      const mineloop::app::OutputSet files =
+          mineloop::app::runMatchCommand(match_set, match_model, &report);
+      files.commit(match_out);
+      std::cout << report << "\nwrote " << match_out << "/{pairs.csv, summary.json, table1.md}\n";
+      return 0;
+    }
     if (*cmd_survey) return survey(survey_opts, false);
     if (*cmd_scan) return scan(scan_opts, pose);
     if (*cmd_schema) {

@@ -287,6 +287,33 @@ const std::vector<Param>& params() {
                  [](S& s) -> auto& { return s.robot.octomap_resolution; }),
       intParam<int>("robot.max_legs", 0, 100000, "Drive only the first legs of the route (0: all)",
                     [](S& s) -> auto& { return s.robot.max_legs; }),
+      // --- matcher (the paper, Sec. 3)
+      intParam<int>("matcher.training.mines", 0, 64,
+                    "Mines surveyed to train on, seeds derived from the scenario's (held-out "
+                    "protocol; 0: in-sample only)",
+                    [](S& s) -> auto& { return s.matcher.training_mines; }),
+      floatParam("matcher.accept_probability", "", 0.0, 1.0,
+                 "A pair stays a candidate match when the classifier gives P >= this",
+                 [](S& s) -> auto& { return s.matcher.accept_probability; }),
+      intParam<int>("matcher.start_rotations", 1, 64,
+                    "2D TrICP start rotations, 360/n deg apart about the Voronoi nodes",
+                    [](S& s) -> auto& { return s.matcher.start_rotations; }),
+      boolParam("matcher.select_start_by_psi",
+                "Keep the 2D start with the smallest psi(xi) rather than the smallest trimmed "
+                "MSE (the paper's rule)",
+                [](S& s) -> auto& { return s.matcher.select_start_by_psi; }),
+      floatParam("matcher.threshold_factor", "", 1.0, 10.0,
+                 "T_r and T_e are this times the largest value seen in a correct training match",
+                 [](S& s) -> auto& { return s.matcher.threshold_factor; }),
+      floatParam("matcher.positive_weight", "", 0.1, 100.0,
+                 "Weight of correct matches in the logistic regression's likelihood",
+                 [](S& s) -> auto& { return s.matcher.positive_weight; }),
+      floatParam("matcher.map2d_range", "m", 2.0, 100.0,
+                 "2D local-map points farther than this from the node are not matched",
+                 [](S& s) -> auto& { return s.matcher.map2d_range; }),
+      floatParam("matcher.scan3d_range", "m", 2.0, 100.0,
+                 "3D points farther than this from the node (horizontally) are not matched",
+                 [](S& s) -> auto& { return s.matcher.scan3d_range; }),
   };
   return table;
 }

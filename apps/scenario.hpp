@@ -45,6 +45,18 @@ struct RobotSettings {
   int max_legs = 0;
 };
 
+/// The matching stage of `mineloop run` (the paper, Sec. 3 and 4).
+struct MatcherScenario {
+  int training_mines = 4;             ///< surveyed mines to train on (held-out protocol)
+  double accept_probability = 0.1;    ///< keep a candidate when P >= this
+  int start_rotations = 8;            ///< 2D TrICP starts, 360 / n deg apart
+  bool select_start_by_psi = false;   ///< pick the 2D start by psi instead of MSE
+  double threshold_factor = 1.5;      ///< T_r, T_e = factor x largest in a correct match
+  double positive_weight = 2.0;       ///< weight of correct matches in the logistic fit
+  double map2d_range = 10.0;          ///< [m] 2D points farther from the node are dropped
+  double scan3d_range = 15.0;         ///< [m] 3D points farther (horizontally) are dropped
+};
+
 struct Scenario {
   std::string name = "unnamed";
   std::uint64_t seed = 1;
@@ -53,6 +65,7 @@ struct Scenario {
   VehicleSettings vehicle;
   SensorSettings sensor;
   RobotSettings robot;
+  MatcherScenario matcher;
 };
 
 /// One declared key.

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "apps/commands.hpp"
+#include "apps/format.hpp"
 #include "apps/map_figure.hpp"
 #include "common/pcd.hpp"
 #include "common/raster.hpp"
@@ -14,39 +15,10 @@
 namespace mineloop::app {
 namespace {
 
-std::string fixed(double v, int digits = 4) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
 std::string indexName(const char* stem, int id) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%s_%03d.pcd", stem, id);
   return buf;
-}
-
-/// Roll, pitch, yaw (ZYX) of a rotation [rad].
-Eigen::Vector3d rpy(const Eigen::Matrix3d& R) {
-  const double yaw = yawOf(R);
-  const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
-  const double roll = std::atan2(R(2, 1), R(2, 2));
-  return {roll, pitch, yaw};
-}
-
-nlohmann::json poseJson(const Eigen::Isometry3d& T) {
-  const Eigen::Vector3d a = rpy(T.linear());
-  const Eigen::Vector3d t = T.translation();
-  return {{"x", t.x()},    {"y", t.y()},     {"z", t.z()},
-          {"roll", a.x()}, {"pitch", a.y()}, {"yaw", a.z()}};
-}
-
-/// Median of the values (0 when empty).
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 }  // namespace

@@ -175,4 +175,24 @@ Route planRoute(const worldgen::Topology& topo) {
   return route;
 }
 
+std::vector<Vec2> keepClear(const std::vector<Vec2>& path, const std::vector<Keepout>& keepouts,
+                            double clearance, double spacing) {
+  if (path.size() < 2) return path;
+  std::vector<Vec2> out{path.front()};
+  for (std::size_t k = 1; k < path.size(); ++k) {
+    const Vec2 a = path[k - 1], b = path[k];
+    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / spacing)));
+    for (int i = 1; i <= n; ++i) out.push_back(a + (b - a) * (static_cast<double>(i) / n));
+  }
+  for (std::size_t k = 1; k + 1 < out.size(); ++k) {
+    for (const Keepout& o : keepouts) {
+      const Vec2 d = out[k] - o.centre;
+      const double need = o.radius + clearance;
+      if (d.norm() >= need || d.norm() < 1e-9) continue;
+      out[k] = o.centre + d.normalized() * need;
+    }
+  }
+  return out;
+}
+
 }  // namespace mineloop::robot

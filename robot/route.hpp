@@ -29,4 +29,17 @@ struct Route {
 /// no junction) are not on the route. Throws InputError if the graph is empty or disconnected.
 Route planRoute(const worldgen::Topology& topology);
 
+/// A disk the vehicle must not touch (a crib or prop the plan knows of).
+struct Keepout {
+  Vec2 centre;
+  double radius = 0.0;  ///< [m]
+};
+
+/// The path resampled every `spacing` metres, with the interior points that come closer than
+/// `clearance` to a keep-out disk pushed radially out to that distance: the operator's plan
+/// goes round the cribs and props that stand on a corridor's centre line (the generator keeps
+/// a passage beside each). The ends stay where they are.
+std::vector<Vec2> keepClear(const std::vector<Vec2>& path, const std::vector<Keepout>& keepouts,
+                            double clearance, double spacing = 0.25);
+
 }  // namespace mineloop::robot

@@ -34,6 +34,13 @@ class Survey {
 
   SurveyResult run(const SurveyProgress& progress) {
     result_.route = planRoute(mine_.topology);
+    std::vector<Keepout> keepouts;
+    for (const worldgen::ClutterItem& c : mine_.plan.clutter) {
+      if (c.kind == worldgen::ClutterKind::kCrib || c.kind == worldgen::ClutterKind::kProp)
+        keepouts.push_back({c.center, c.radius});
+    }
+    for (Leg& leg : result_.route.legs)
+      leg.path = keepClear(leg.path, keepouts, 0.5 * s_.vehicle.width + 0.4);
     std::vector<Leg> legs = result_.route.legs;
     if (s_.max_legs > 0 && static_cast<std::size_t>(s_.max_legs) < legs.size())
       legs.resize(s_.max_legs);
@@ -163,9 +170,12 @@ class Survey {
       while (!pending_.empty() && odo_.distance() - pending_.front().stop_distance > s_.depart)
         finalize();
       if (vehicle_->time() - t0 > limit) {
-        throw std::runtime_error("the vehicle got stuck on corridor " +
-                                 std::to_string(leg.corridor) + " towards junction " +
-                                 std::to_string(leg.to_junction));
+        std::ostringstream what;
+        what << "the vehicle got stuck on corridor " << leg.corridor << " towards junction "
+             << leg.to_junction << " at (" << p.x() << ", " << p.y() << "), "
+             << follower.remaining() << " m before the end, after " << follower.recoveries()
+             << " recoveries";
+        throw std::runtime_error(what.str());
       }
     }
     result_.recoveries += follower.recoveries();

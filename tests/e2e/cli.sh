@@ -17,17 +17,17 @@ expect_exit() {  # expect_exit CODE OUTDIR ARGS... : exit code, and OUTDIR not c
   [ -z "$out" ] || [ ! -e "$out" ] || { echo "$out was written"; return 1; }
 }
 
-for sub in "" generate run survey scan schema; do
+for sub in "" generate run survey scan schema train match; do
   check "--help $sub" expect_exit 0 "" $sub --help
 done
 
 default=$src/scenarios/default.yaml
-check "run default" expect_exit 0 "" run "$default" -o "$work/a"
+check "run default" expect_exit 0 "" run "$default" -o "$work/a" --set matcher.training.mines=0
 for f in scenario.resolved.yaml plan.json mine.ply map.png summary.json; do
   check "output $f" test -s "$work/a/$f"
 done
 check "no temp files left" bash -c "! ls -A '$work/a' | grep -q tmp"
-check "rerun" expect_exit 0 "" generate "$default" -o "$work/b"
+check "rerun" expect_exit 0 "" generate "$default" -o "$work/b" --set matcher.training.mines=0
 for f in scenario.resolved.yaml plan.json mine.ply map.png; do
   check "same seed, same bytes: $f" cmp "$work/a/$f" "$work/b/$f"
 done
@@ -38,12 +38,14 @@ check "resolved gives same plan" cmp "$work/a/plan.json" "$work/d/plan.json"
 check "--set" expect_exit 0 "" generate "$default" -o "$work/e" --set mine.cols=2 --set mine.uniform=true
 check "--set applied" grep -q '"cols": 2' "$work/e/plan.json"
 
-# The survey of bruceton: the paper's data set, from a simulated robot.
+# `run` on bruceton: the paper's data set from a simulated robot, four training mines, both
+# protocols of the matcher.
 bru=$src/scenarios/bruceton.yaml
-check "survey bruceton" expect_exit 0 "" run "$bru" -o "$work/bru1"
+check "run bruceton" expect_exit 0 "" run "$bru" -o "$work/bru1"
 for f in dataset/observations.json dataset/pairs_truth.csv dataset/survey.bt dataset/trajectory.csv \
-         dataset/map2d_000.pcd dataset/scan3d_045.pcd survey.png summary.json; do
-  check "survey output $f" test -s "$work/bru1/$f"
+         dataset/map2d_000.pcd dataset/scan3d_045.pcd survey.png summary.json table1.md pairs.csv \
+         pairs_in_sample.csv model.json model_in_sample.json training/mine_4/dataset/observations.json; do
+  check "run output $f" test -s "$work/bru1/$f"
 done
 value() { grep "\"$1\":" "$work/bru1/summary.json" | head -1 | sed 's/.*: *//; s/,$//'; }
 check "46 observations" test "$(value observations)" = 46
@@ -57,12 +59,61 @@ check "position error median < 0.3 m" awk -v v="$(value position_error_median_m)
 check "radius error median < 0.15 m" awk -v v="$(value radius_error_median_m)" 'BEGIN { exit !(v < 0.15) }'
 check "real-time factor >= 20" awk -v v="$(value real_time_factor)" 'BEGIN { exit !(v >= 20) }'
 check "truth kept apart" bash -c "grep -c '\"truth\"' '$work/bru1/dataset/observations.json' | grep -qx 46"
+check "pairs.csv rows" test "$(tail -n +2 "$work/bru1/pairs.csv" | wc -l)" = 2070
+# The funnel: Table 1's stages in order, never growing, starting from the paper's counts.
+funnel_ok() {  # funnel_ok PROTOCOL
+  python3 - "$work/bru1/summary.json" "$1" <<'PY'
+import json, sys
+f = json.load(open(sys.argv[1]))[sys.argv[2]]["funnel"]
+assert [r["stage"] for r in f] == ["original", "degree", "radius", "mse2d", "classifier"], f
+assert (f[0]["incorrect"], f[0]["correct"]) == (1962, 108), f[0]
+assert f[1]["incorrect"] == 1002, f[1]
+for a, b in zip(f, f[1:]):
+    assert b["incorrect"] <= a["incorrect"] and b["correct"] <= a["correct"], (a, b)
+PY
+}
+check "held-out funnel" funnel_ok held_out
+check "in-sample funnel" funnel_ok in_sample
+check "table1 beside the paper" grep -q '| Logistic regression | 23 | 108 |' "$work/bru1/table1.md"
+# train + match reproduce run's held-out protocol from the files alone.
+check "train" expect_exit 0 "" train "$work/bru1/training/mine_1" "$work/bru1/training/mine_2" \
+  "$work/bru1/training/mine_3" "$work/bru1/training/mine_4/dataset" -o "$work/m/model.json"
+check "match" expect_exit 0 "" match "$work/bru1" --model "$work/m/model.json" -o "$work/m/out"
+check "match reproduces run" cmp "$work/bru1/pairs.csv" "$work/m/out/pairs.csv"
 check "survey only" expect_exit 0 "" survey "$bru" -o "$work/bru2"
 check "same seed, same data set" diff -r "$work/bru1/dataset" "$work/bru2/dataset"
 check "same seed, same survey picture" cmp "$work/bru1/survey.png" "$work/bru2/survey.png"
-check "same summary but the wall clock" bash -c "diff <(grep -v real_time_factor '$work/bru1/summary.json') <(grep -v real_time_factor '$work/bru2/summary.json')"
 check "survey bad key" expect_exit 2 "$work/bad-survey" survey "$bru" -o "$work/bad-survey" --set robot.odometry.distance_eror=0.1
 check "survey bad value" expect_exit 2 "$work/bad-survey2" survey "$bru" -o "$work/bad-survey2" --set robot.speed=-1
+
+# The whole run is deterministic: everything but the wall-clock figures is the same.
+small=(--set matcher.training.mines=1 --set mine.cols=3)
+check "run small" expect_exit 0 "" run "$default" -o "$work/r1" "${small[@]}"
+check "run small again" expect_exit 0 "" run "$default" -o "$work/r2" "${small[@]}"
+check "same run, same files" diff -r -x summary.json "$work/r1" "$work/r2"
+same_summary() {
+  python3 - "$work/r1/summary.json" "$work/r2/summary.json" <<'PY'
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:])
+for s in (a, b):
+    s.pop("timing_s")
+    s["sim"].pop("real_time_factor")
+assert a == b
+PY
+}
+check "same run, same summary but the wall clock" same_summary
+
+# Bad matcher input: exit 2, nothing written.
+printf '{"format": "mineloop.model/1"}' >"$work/model-bad.json"
+check "match bad model" expect_exit 2 "$work/bad-match" match "$work/bru1" --model "$work/model-bad.json" -o "$work/bad-match"
+printf 'not json' >"$work/model-text.json"
+check "match corrupt model" expect_exit 2 "$work/bad-match2" match "$work/bru1" --model "$work/model-text.json" -o "$work/bad-match2"
+check "match no data set" expect_exit 2 "$work/bad-match3" match "$work/nothing" --model "$work/m/model.json" -o "$work/bad-match3"
+check "train no data set" expect_exit 2 "$work/bad-train/model.json" train "$work/nothing" -o "$work/bad-train/model.json"
+check "train bad key" expect_exit 2 "$work/bad-train2/model.json" train "$work/bru1" -o "$work/bad-train2/model.json" --set mine.rows=3
+mkdir -p "$work/corrupt/dataset" && cp "$work/bru1/dataset/observations.json" "$work/corrupt/dataset/"
+head -c 100 "$work/bru1/dataset/map2d_000.pcd" >"$work/corrupt/dataset/map2d_000.pcd"
+check "match corrupt data set" expect_exit 2 "$work/bad-match4" match "$work/corrupt" --model "$work/m/model.json" -o "$work/bad-match4"
 
 # Bad input: exit code 2, a message naming the problem, nothing written.
 printf 'mine:\n  rowz: 2\n' >"$work/unknown.yaml"

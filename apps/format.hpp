@@ -1,0 +1,29 @@
+#pragma once
+/// Small formatting helpers shared by the files the app layer writes.
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace mineloop::app {
+
+/// `v` with `digits` decimals.
+std::string fixed(double v, int digits = 4);
+
+/// Median of the values (0 when empty).
+double median(std::vector<double> v);
+
+/// Roll, pitch, yaw (ZYX) of a rotation [rad].
+Eigen::Vector3d rpy(const Eigen::Matrix3d& R);
+
+/// {x, y, z, roll, pitch, yaw} of a pose [m, rad].
+nlohmann::json poseJson(const Eigen::Isometry3d& T);
+
+/// j[key], or InputError "`where`: missing "key"".
+const nlohmann::json& jsonField(const nlohmann::json& j, const char* key, const std::string& where);
+/// j[key] as a number, or InputError naming `where` and the key.
+double jsonNumber(const nlohmann::json& j, const char* key, const std::string& where);
+/// j[key] as a string, or InputError naming `where` and the key.
+std::string jsonString(const nlohmann::json& j, const char* key, const std::string& where);
+
+}  // namespace mineloop::app

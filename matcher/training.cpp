@@ -1,0 +1,113 @@
+#include "matcher/training.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <set>
+
+namespace mineloop::matcher {
+namespace {
+
+struct Candidate {
+  std::size_t set, i, j;
+  bool correct;
+  double radius_diff;
+  Alignment2d a2;
+  Alignment3d a3;
+};
+
+template <typename F>
+void forEachParallel(std::vector<Candidate*>& items, F&& f) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, items.size(), 1), [&](const auto& range) {
+    for (std::size_t k = range.begin(); k != range.end(); ++k) f(*items[k]);
+  });
+}
+
+}  // namespace
+
+TrainingResult train(const std::vector<LabelledSet>& sets, const MatchSettings& match,
+                     const TrainingSettings& s) {
+  TrainingResult out;
+  std::set<int> degrees;
+  for (const LabelledSet& set : sets)
+    for (const PreparedNode& n : set.nodes) degrees.insert(n.degree);
+  for (int d : degrees) {
+    DegreeTrainingReport rep;
+    rep.degree = d;
+    std::vector<Candidate> all;
+    for (std::size_t si = 0; si < sets.size(); ++si) {
+      const LabelledSet& set = sets[si];
+      for (std::size_t i = 0; i < set.nodes.size(); ++i) {
+        for (std::size_t j = 0; j < set.nodes.size(); ++j) {
+          if (i == j || set.nodes[i].degree != d || set.nodes[j].degree != d) continue;
+          const bool correct = set.correct.at(i).at(j) != 0;
+          all.push_back(
+              {si, i, j, correct, std::abs(set.nodes[i].radius - set.nodes[j].radius), {}, {}});
+        }
+      }
+    }
+    rep.pairs = static_cast<int>(all.size());
+    for (const Candidate& c : all) {
+      rep.correct += c.correct;
+      if (c.correct)
+        rep.max_correct_radius_diff = std::max(rep.max_correct_radius_diff, c.radius_diff);
+    }
+    if (rep.correct == 0) {  // nothing to learn from: no model, nothing of degree d matches
+      out.degrees.push_back(rep);
+      continue;
+    }
+    DegreeModel model;
+    model.radius_threshold = s.threshold_factor * rep.max_correct_radius_diff;
+    // 2D alignment of the pairs within T_r.
+    std::vector<Candidate*> within;
+    for (Candidate& c : all)
+      if (c.radius_diff <= model.radius_threshold) within.push_back(&c);
+    forEachParallel(within, [&](Candidate& c) {
+      c.a2 = align2d(sets[c.set].nodes[c.i], sets[c.set].nodes[c.j], match);
+    });
+    rep.after_radius = static_cast<int>(within.size());
+    for (const Candidate* c : within) {
+      rep.correct_after_radius += c->correct;
+      if (!c->correct) continue;
+      if (c->a2.ok) {
+        rep.max_correct_mse2d = std::max(rep.max_correct_mse2d, c->a2.icp.mse);
+      } else {
+        ++rep.correct_failed_2d;
+      }
+    }
+    model.mse2d_threshold = s.threshold_factor * rep.max_correct_mse2d;
+    // 3D alignment and error vectors of the pairs within T_e: the classifier's training set.
+    std::vector<Candidate*> passed;
+    for (Candidate* c : within)
+      if (c->a2.ok && c->a2.icp.mse <= model.mse2d_threshold) passed.push_back(c);
+    forEachParallel(passed, [&](Candidate& c) {
+      c.a3 =
+          align3d(sets[c.set].nodes[c.i], sets[c.set].nodes[c.j], c.a2.icp.T_target_source, match);
+    });
+    std::vector<Candidate*> rows;
+    for (Candidate* c : passed)
+      if (c->a3.ok) rows.push_back(c);
+    rep.after_mse2d = static_cast<int>(passed.size());
+    Eigen::MatrixXd errors(static_cast<Eigen::Index>(rows.size()), kErrorElements);
+    std::vector<int> labels;
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const Candidate& c = *rows[k];
+      errors.row(static_cast<Eigen::Index>(k)) << c.radius_diff, c.a2.icp.mse, c.a3.icp.mse,
+          c.a3.normal_angle;
+      labels.push_back(c.correct ? 1 : 0);
+      rep.correct_after_mse2d += c.correct;
+    }
+    const ClassifierFit fit = trainClassifier(errors, labels, s.logistic);
+    model.classifier = fit.classifier;
+    model.training_pairs = static_cast<int>(rows.size());
+    model.training_correct = rep.correct_after_mse2d;
+    rep.logistic_converged = fit.fit.converged;
+    rep.logistic_iterations = fit.fit.iterations;
+    out.model.degrees[d] = model;
+    out.degrees.push_back(rep);
+  }
+  return out;
+}
+
+}  // namespace mineloop::matcher

@@ -1,0 +1,42 @@
+#pragma once
+/// Learning the per-degree thresholds and classifiers from labelled data sets (Sec. 4.2-4.5):
+/// T_r^d and T_e^d are 1.5 x the largest radius difference and 2D MSE seen in a correct match
+/// of degree d; the classifier is fitted on the pairs that pass both thresholds.
+#include <vector>
+
+#include "matcher/compare.hpp"
+
+namespace mineloop::matcher {
+
+/// One data set's nodes with the truth of each ordered pair: correct[i][j] for nodes i, j.
+struct LabelledSet {
+  std::vector<PreparedNode> nodes;
+  std::vector<std::vector<char>> correct;
+};
+
+struct TrainingSettings {
+  double threshold_factor = 1.5;  ///< T = factor x the largest value in a correct match
+  LogisticSettings logistic{};
+};
+
+/// What training saw for one degree.
+struct DegreeTrainingReport {
+  int degree = 0;
+  int pairs = 0, correct = 0;                      ///< ordered pairs of equal degree
+  int after_radius = 0, correct_after_radius = 0;  ///< within T_r
+  int after_mse2d = 0, correct_after_mse2d = 0;    ///< within T_e: the classifier's data
+  int correct_failed_2d = 0;                       ///< correct pairs whose 2D TrICP failed
+  double max_correct_radius_diff = 0.0, max_correct_mse2d = 0.0;
+  bool logistic_converged = false;
+  int logistic_iterations = 0;
+};
+
+struct TrainingResult {
+  MatcherModel model;
+  std::vector<DegreeTrainingReport> degrees;
+};
+
+TrainingResult train(const std::vector<LabelledSet>& sets, const MatchSettings& match,
+                     const TrainingSettings& settings = {});
+
+}  // namespace mineloop::matcher

@@ -1,0 +1,307 @@
+#include "matcher/tricp.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <nanoflann.hpp>
+#include <numeric>
+
+namespace mineloop::matcher {
+
+// ---- k-d tree ---------------------------------------------------------------------------
+
+template <int D>
+struct KdTree<D>::Impl {
+  // The tree searches single-precision copies of the points: half the memory traffic, and
+  // the data (PCD floats, 5 cm voxels) carry no more than that.
+  using PointF = Eigen::Matrix<float, D, 1>;
+  struct Adaptor {
+    const std::vector<PointF>* points;
+    std::size_t kdtree_get_point_count() const { return points->size(); }
+    float kdtree_get_pt(std::size_t i, std::size_t d) const { return (*points)[i][d]; }
+    template <class Box>
+    bool kdtree_get_bbox(Box&) const {
+      return false;
+    }
+  };
+  using Tree =
+      nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Adaptor>, Adaptor, D>;
+  PointList<D> points;
+  std::vector<PointF> points_f;
+  Adaptor adaptor{nullptr};
+  std::unique_ptr<Tree> tree;
+};
+
+template <int D>
+KdTree<D>::KdTree(PointList<D> points) : impl_(std::make_unique<Impl>()) {
+  impl_->points = std::move(points);
+  impl_->points_f.reserve(impl_->points.size());
+  for (const Point<D>& p : impl_->points) impl_->points_f.push_back(p.template cast<float>());
+  impl_->adaptor.points = &impl_->points_f;
+  if (!impl_->points.empty()) {
+    impl_->tree = std::make_unique<typename Impl::Tree>(
+        D, impl_->adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+    impl_->tree->buildIndex();
+  }
+}
+template <int D>
+KdTree<D>::~KdTree() = default;
+template <int D>
+KdTree<D>::KdTree(KdTree&&) noexcept = default;
+template <int D>
+KdTree<D>& KdTree<D>::operator=(KdTree&&) noexcept = default;
+template <int D>
+const PointList<D>& KdTree<D>::points() const {
+  return impl_->points;
+}
+template <int D>
+std::pair<unsigned, double> KdTree<D>::nearest(const Point<D>& query) const {
+  unsigned index = 0;  // nanoflann 1.4: the tree's index type
+  float d2 = std::numeric_limits<float>::infinity();
+  if (!impl_->tree) return {index, std::numeric_limits<double>::infinity()};
+  const typename Impl::PointF q = query.template cast<float>();
+  impl_->tree->knnSearch(q.data(), 1, &index, &d2);
+  // The exact squared distance to the point found, in double precision.
+  return {index, (impl_->points[index] - query).squaredNorm()};
+}
+
+// ---- pieces -------------------------------------------------------------------------------
+
+const char* toString(IcpStatus status) {
+  switch (status) {
+    case IcpStatus::kConverged:
+      return "converged";
+    case IcpStatus::kMaxIterations:
+      return "max_iterations";
+    case IcpStatus::kEmptySource:
+      return "empty_source";
+    case IcpStatus::kEmptyTarget:
+      return "empty_target";
+    case IcpStatus::kTooFewPoints:
+      return "too_few_points";
+    case IcpStatus::kDegenerate:
+      return "degenerate";
+    case IcpStatus::kNonFinite:
+      return "non_finite";
+  }
+  return "unknown";
+}
+
+OverlapEstimate estimateOverlap(const std::vector<double>& sorted, double lambda,
+                                double min_overlap) {
+  OverlapEstimate best;
+  const std::size_t K = sorted.size();
+  if (K == 0) return best;
+  const std::size_t k_min = std::max<std::size_t>(
+      1, static_cast<std::size_t>(std::ceil(std::clamp(min_overlap, 0.0, 1.0) * K)));
+  best.psi = std::numeric_limits<double>::infinity();
+  double sum = 0.0;  // S_k: the cumulative sum of the k smallest squared residuals
+  for (std::size_t k = 1; k <= K; ++k) {
+    sum += sorted[k - 1];
+    if (k < k_min) continue;
+    const double xi = static_cast<double>(k) / K;
+    const double mse = sum / k;
+    const double psi = mse * std::pow(xi, -(1.0 + lambda));  // eq. (1)
+    if (psi <= best.psi) best = {xi, mse, k, psi};
+  }
+  return best;
+}
+
+template <int D>
+bool fitRigid(const PointList<D>& src, const PointList<D>& dst, Rigid<D>& T_dst_src) {
+  const std::size_t n = src.size();
+  if (n < 2 || dst.size() != n) return false;
+  Point<D> cs = Point<D>::Zero(), cd = Point<D>::Zero();
+  for (std::size_t k = 0; k < n; ++k) {
+    cs += src[k];
+    cd += dst[k];
+  }
+  cs /= static_cast<double>(n);
+  cd /= static_cast<double>(n);
+  Eigen::Matrix<double, D, D> H = Eigen::Matrix<double, D, D>::Zero(),
+                              S = Eigen::Matrix<double, D, D>::Zero();
+  for (std::size_t k = 0; k < n; ++k) {
+    const Point<D> a = src[k] - cs;
+    H += a * (dst[k] - cd).transpose();
+    S += a * a.transpose();
+  }
+  // Collinear (or coincident) source points: the second largest spread vanishes.
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, D, D>> spread(S);
+  const auto ev = spread.eigenvalues();  // ascending
+  if (!(ev(D - 1) > 0.0) || ev(D - 2) <= 1e-10 * ev(D - 1)) return false;
+  const Eigen::JacobiSVD<Eigen::Matrix<double, D, D>> svd(
+      H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix<double, D, D> fix = Eigen::Matrix<double, D, D>::Identity();
+  fix(D - 1, D - 1) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
+  const Eigen::Matrix<double, D, D> R = svd.matrixV() * fix * svd.matrixU().transpose();
+  T_dst_src = Rigid<D>::Identity();
+  T_dst_src.linear() = R;
+  T_dst_src.translation() = cd - R * cs;
+  return R.allFinite() && T_dst_src.translation().allFinite();
+}
+
+template <int D>
+std::vector<double> sortedResiduals(const PointList<D>& source, const KdTree<D>& target,
+                                    const Rigid<D>& T_target_source) {
+  std::vector<double> d2(source.size());
+  for (std::size_t k = 0; k < source.size(); ++k)
+    d2[k] = target.nearest(T_target_source * source[k]).second;
+  std::sort(d2.begin(), d2.end());
+  return d2;
+}
+
+// ---- TrICP --------------------------------------------------------------------------------
+
+constexpr std::size_t kParallelPoints = 8192;  ///< clouds this large query in parallel
+
+template <int D>
+TrimmedIcpResult<D> trimmedIcp(const PointList<D>& source, const KdTree<D>& target,
+                               const Rigid<D>& T_init, const TrimmedIcpSettings& s) {
+  TrimmedIcpResult<D> r;
+  r.T_target_source = T_init;
+  if (source.empty()) return r;  // kEmptySource
+  if (target.empty()) {
+    r.status = IcpStatus::kEmptyTarget;
+    return r;
+  }
+  if (source.size() < static_cast<std::size_t>(D + 1)) {
+    r.status = IcpStatus::kTooFewPoints;
+    return r;
+  }
+  const bool finite =
+      T_init.matrix().allFinite() &&
+      std::all_of(source.begin(), source.end(), [](const Point<D>& p) { return p.allFinite(); });
+  if (!finite) {
+    r.status = IcpStatus::kNonFinite;
+    return r;
+  }
+  const std::size_t K = source.size();
+  std::vector<double> d2(K);
+  std::vector<unsigned> nn(K);
+  std::vector<std::size_t> order(K);
+  PointList<D> moved(K), sel_src, sel_dst;
+  Rigid<D> T = T_init;
+  double xi = s.fixed_overlap > 0.0 ? std::min(1.0, s.fixed_overlap) : 0.0;
+  double prev_mse = std::numeric_limits<double>::infinity();
+  r.status = IcpStatus::kMaxIterations;
+  for (int it = 0; it <= s.max_iterations; ++it) {
+    // Closest points of the moved source (Chetverikov et al., step 1). Each point's query is
+    // independent, so large clouds are split over threads with the same result.
+    auto closest = [&](std::size_t lo, std::size_t hi) {
+      for (std::size_t k = lo; k < hi; ++k) {
+        moved[k] = T * source[k];
+        const auto [i, d] = target.nearest(moved[k]);
+        nn[k] = i;
+        d2[k] = d;
+      }
+    };
+    if (K >= kParallelPoints) {
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, K, kParallelPoints / 2),
+                        [&](const auto& r) { closest(r.begin(), r.end()); });
+    } else {
+      closest(0, K);
+    }
+    if (xi <= 0.0) {
+      std::vector<double> sorted = d2;
+      std::sort(sorted.begin(), sorted.end());
+      xi = estimateOverlap(sorted, s.lambda, s.min_overlap).xi;
+    }
+    // The xi K smallest residuals (step 2) and their trimmed MSE.
+    const std::size_t n = std::clamp<std::size_t>(static_cast<std::size_t>(std::llround(xi * K)),
+                                                  static_cast<std::size_t>(D + 1), K);
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::nth_element(
+        order.begin(), order.begin() + static_cast<std::ptrdiff_t>(n - 1), order.end(),
+        [&](std::size_t a, std::size_t b) { return d2[a] != d2[b] ? d2[a] < d2[b] : a < b; });
+    double sum = 0.0;
+    for (std::size_t k = 0; k < n; ++k) sum += d2[order[k]];
+    const double mse = sum / n;
+    r.xi = xi;
+    r.pairs = n;
+    r.mse = mse;
+    r.T_target_source = T;
+    // Convergence (step 3): small trimmed MSE or too little relative change.
+    if (mse <= s.mse_floor ||
+        (std::isfinite(prev_mse) && std::abs(prev_mse - mse) <= s.relative_tolerance * prev_mse)) {
+      r.status = IcpStatus::kConverged;
+      break;
+    }
+    if (it == s.max_iterations) break;
+    // Optimal motion for the trimmed pairs (step 4) and the update (step 5).
+    sel_src.resize(n);
+    sel_dst.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      sel_src[k] = moved[order[k]];
+      sel_dst[k] = target.points()[nn[order[k]]];
+    }
+    Rigid<D> dT;
+    if (!fitRigid<D>(sel_src, sel_dst, dT)) {
+      r.status = IcpStatus::kDegenerate;
+      return r;
+    }
+    T = dT * T;
+    prev_mse = mse;
+    ++r.iterations;
+  }
+  r.converged = r.status == IcpStatus::kConverged;
+  if (s.reestimate_at_end && s.fixed_overlap <= 0.0) {
+    const OverlapEstimate e = estimateOverlap(sortedResiduals(source, target, r.T_target_source),
+                                              s.lambda, s.min_overlap);
+    r.xi = e.xi;
+    r.mse = e.mse;
+    r.pairs = e.count;
+  }
+  return r;
+}
+
+template <int D>
+TrimmedIcpResult<D> trimmedIcpReestimating(const PointList<D>& source, const KdTree<D>& target,
+                                           const Rigid<D>& T_init, const TrimmedIcpSettings& s,
+                                           int max_outer, double xi_tolerance) {
+  TrimmedIcpSettings inner = s;
+  inner.reestimate_at_end = false;
+  TrimmedIcpResult<D> r;
+  Rigid<D> T = T_init;
+  int iterations = 0;
+  for (int outer = 1; outer <= std::max(1, max_outer); ++outer) {
+    r = trimmedIcp<D>(source, target, T, inner);  // xi estimated at its first iteration
+    iterations += r.iterations;
+    r.iterations = iterations;
+    r.outer_iterations = outer;
+    if (!r.ok()) return r;
+    const OverlapEstimate e = estimateOverlap(sortedResiduals(source, target, r.T_target_source),
+                                              s.lambda, s.min_overlap);
+    const bool settled = std::abs(e.xi - r.xi) < xi_tolerance;
+    r.xi = e.xi;
+    r.mse = e.mse;
+    r.pairs = e.count;
+    if (settled || s.fixed_overlap > 0.0) break;
+    T = r.T_target_source;
+  }
+  return r;
+}
+
+template class KdTree<2>;
+template class KdTree<3>;
+template bool fitRigid<2>(const PointList<2>&, const PointList<2>&, Rigid<2>&);
+template bool fitRigid<3>(const PointList<3>&, const PointList<3>&, Rigid<3>&);
+template std::vector<double> sortedResiduals<2>(const PointList<2>&, const KdTree<2>&,
+                                                const Rigid<2>&);
+template std::vector<double> sortedResiduals<3>(const PointList<3>&, const KdTree<3>&,
+                                                const Rigid<3>&);
+template TrimmedIcpResult<2> trimmedIcp<2>(const PointList<2>&, const KdTree<2>&, const Rigid<2>&,
+                                           const TrimmedIcpSettings&);
+template TrimmedIcpResult<3> trimmedIcp<3>(const PointList<3>&, const KdTree<3>&, const Rigid<3>&,
+                                           const TrimmedIcpSettings&);
+template TrimmedIcpResult<2> trimmedIcpReestimating<2>(const PointList<2>&, const KdTree<2>&,
+                                                       const Rigid<2>&, const TrimmedIcpSettings&,
+                                                       int, double);
+template TrimmedIcpResult<3> trimmedIcpReestimating<3>(const PointList<3>&, const KdTree<3>&,
+                                                       const Rigid<3>&, const TrimmedIcpSettings&,
+                                                       int, double);
+
+}  // namespace mineloop::matcher
