@@ -296,6 +296,49 @@ NodeDetection detectNode(const LocalMap2d& map, const Eigen::Vector2d& query,
     }
   }
 
+  auto crossings = [&](const Eigen::Vector2d& centre, double rho) {
+    std::vector<double> headings;
+    const int samples = std::max(64, static_cast<int>(std::ceil(2.0 * kPi * rho / (0.5 * g.res))));
+    std::vector<char> on(samples, 0);
+    for (int k = 0; k < samples; ++k) {
+      const double a = 2.0 * kPi * k / samples;
+      const Eigen::Vector2i c =
+          g.cell(centre + rho * Eigen::Vector2d(std::cos(a), std::sin(a)));
+      for (int dy = -1; dy <= 1 && !on[k]; ++dy) {
+        for (int dx = -1; dx <= 1 && !on[k]; ++dx) {
+          if (g.inside(c.x() + dx, c.y() + dy)) on[k] = skeleton[g.index(c.x() + dx, c.y() + dy)];
+        }
+      }
+    }
+    if (std::all_of(on.begin(), on.end(), [](char v) { return v != 0; })) return headings;
+    int start = 0;
+    while (on[start]) ++start;  // begin in a gap so that no run wraps around
+    for (int k = 0; k < samples;) {
+      const int i = (start + k) % samples;
+      if (!on[i]) {
+        ++k;
+        continue;
+      }
+      int len = 0;
+      while (k < samples && on[(start + k) % samples]) {
+        ++k;
+        ++len;
+      }
+      headings.push_back(std::remainder(2.0 * kPi * (i + 0.5 * (len - 1)) / samples, 2.0 * kPi));
+    }
+    return headings;
+  };
+  // A meet point is a branching of the skeleton: at least three branches cross a small
+  // circle around it. Where a branch kinks past a pillar corner and a prop, three obstacle
+  // directions can meet without a branching; such a point would pull the node off by metres.
+  {
+    std::vector<Meet> branching;
+    for (const Meet& m : meets) {
+      if (crossings(m.p, s.branch_check_radius).size() >= 3) branching.push_back(m);
+    }
+    if (!branching.empty()) meets = std::move(branching);
+  }
+
   // Clearance at a point: the nearest sensed return around its nearest occupied cell.
   auto clearance = [&](const Eigen::Vector2d& p) {
     const Eigen::Vector2i pc = g.cell(p);
@@ -376,43 +419,11 @@ NodeDetection detectNode(const LocalMap2d& map, const Eigen::Vector2d& query,
   // 6. Degree: GVD branches crossing circles around the node. A branch must cross at least
   // two of three concentric circles at about the same heading, so that a stray skeleton spur
   // (a crib's shadow) or one gap in a branch does not change the degree.
-  auto crossings = [&](double rho) {
-    std::vector<double> headings;
-    const int samples = std::max(64, static_cast<int>(std::ceil(2.0 * kPi * rho / (0.5 * g.res))));
-    std::vector<char> on(samples, 0);
-    for (int k = 0; k < samples; ++k) {
-      const double a = 2.0 * kPi * k / samples;
-      const Eigen::Vector2i c =
-          g.cell(out.position + rho * Eigen::Vector2d(std::cos(a), std::sin(a)));
-      for (int dy = -1; dy <= 1 && !on[k]; ++dy) {
-        for (int dx = -1; dx <= 1 && !on[k]; ++dx) {
-          if (g.inside(c.x() + dx, c.y() + dy)) on[k] = skeleton[g.index(c.x() + dx, c.y() + dy)];
-        }
-      }
-    }
-    if (std::all_of(on.begin(), on.end(), [](char v) { return v != 0; })) return headings;
-    int start = 0;
-    while (on[start]) ++start;  // begin in a gap so that no run wraps around
-    for (int k = 0; k < samples;) {
-      const int i = (start + k) % samples;
-      if (!on[i]) {
-        ++k;
-        continue;
-      }
-      int len = 0;
-      while (k < samples && on[(start + k) % samples]) {
-        ++k;
-        ++len;
-      }
-      headings.push_back(std::remainder(2.0 * kPi * (i + 0.5 * (len - 1)) / samples, 2.0 * kPi));
-    }
-    return headings;
-  };
   const double rho = s.circle_factor * out.radius + spread;
   out.circle_radius = rho;
   std::vector<std::pair<double, int>> all;  // heading, circle
   for (int ring = 0; ring < 3; ++ring) {
-    for (double h : crossings(rho + 0.5 * ring)) all.emplace_back(h, ring);
+    for (double h : crossings(out.position, rho + 0.5 * ring)) all.emplace_back(h, ring);
   }
   std::sort(all.begin(), all.end());
   const double same = 20.0 * kPi / 180.0;

@@ -40,6 +40,7 @@ struct NodeDetectionSettings {
   double direction_gap_deg = 60.0;  ///< obstacle directions closer than this are one obstacle
   double search_radius = 6.0;       ///< [m] the node is looked for this close to the query
   double circle_factor = 1.25;   ///< degree circle radius = this * node radius (+ cluster spread)
+  double branch_check_radius = 0.6;  ///< [m] a meet point needs 3 skeleton branches this far out
   double coverage_range = 30.0;  ///< [m] returns counted for angular coverage (max range)
   int coverage_bins = 72;        ///< 5 deg bins
   bool keep_grid = false;        ///< return the classified grid (for pictures and debugging)

@@ -59,6 +59,17 @@ check "position error median < 0.3 m" awk -v v="$(value position_error_median_m)
 check "radius error median < 0.15 m" awk -v v="$(value radius_error_median_m)" 'BEGIN { exit !(v < 0.15) }'
 check "real-time factor >= 20" awk -v v="$(value real_time_factor)" 'BEGIN { exit !(v >= 20) }'
 check "truth kept apart" bash -c "grep -c '\"truth\"' '$work/bru1/dataset/observations.json' | grep -qx 46"
+# Only the four visits of the varied X J7 place the node more than 0.3 m off (a crib splits
+# its GVD); props and cribs near the T junctions no longer do.
+few_outliers() {
+  python3 - "$work/bru1/dataset/observations.json" <<'PY'
+import json, sys
+obs = json.load(open(sys.argv[1]))["observations"]
+off = [o["truth"]["position_error_m"] for o in obs if o["truth"]["position_error_m"] > 0.3]
+assert len(off) <= 4, off
+PY
+}
+check "at most 4 nodes more than 0.3 m off" few_outliers
 check "pairs.csv rows" test "$(tail -n +2 "$work/bru1/pairs.csv" | wc -l)" = 2070
 # The funnel: Table 1's stages in order, never growing, starting from the paper's counts.
 funnel_ok() {  # funnel_ok PROTOCOL
