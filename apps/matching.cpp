@@ -273,8 +273,9 @@ MatchRun matchDataset(const Dataset& ds, const LoadedModel& m) {
   return run;
 }
 
-std::string table1Markdown(const std::string& title,
-                           const std::vector<std::pair<std::string, nlohmann::json>>& funnels) {
+std::string table1Markdown(
+    const std::string& title, const std::vector<std::pair<std::string, nlohmann::json>>& funnels,
+    const std::vector<std::pair<std::string, nlohmann::json>>& per_degree_funnels) {
   std::ostringstream md;
   md << "# Table 1: pairs remaining after each stage\n\n" << title << "\n\n";
   md << "| stage | paper: incorrect | paper: correct |";
@@ -294,6 +295,21 @@ std::string table1Markdown(const std::string& title,
   md << "\nThe paper's numbers are from the Bruceton research mine (46 observations, 2070 ordered "
         "pairs, 108 correct), trained and tested on the same data (our `in_sample`). "
         "`held_out` is trained on other mines and is the number that counts.\n";
+  // Per degree (of the source observation's true junction), incorrect / correct.
+  for (const auto& [name, per_degree] : per_degree_funnels) {
+    if (!per_degree.is_object() || per_degree.empty()) continue;
+    md << "\n## " << name << ", per degree (incorrect / correct)\n\n| stage |";
+    for (const auto& [d, f] : per_degree.items()) md << " degree " << d << " |";
+    md << "\n|---|";
+    for (std::size_t k = 0; k < per_degree.size(); ++k) md << "---:|";
+    md << '\n';
+    for (int r = 0; r < kFunnelStages; ++r) {
+      md << "| " << labels[r] << " |";
+      for (const auto& [d, f] : per_degree.items())
+        md << ' ' << f[r]["incorrect"].get<int>() << " / " << f[r]["correct"].get<int>() << " |";
+      md << '\n';
+    }
+  }
   return md.str();
 }
 
@@ -366,7 +382,7 @@ OutputSet runMatchCommand(const std::string& dataset, const std::string& model_f
   files.add("pairs.csv", m.pairs_csv);
   files.add("summary.json", summary.dump(2) + "\n");
   files.add("table1.md", table1Markdown("Data set " + ds.source + ", model " + model_file + ".",
-                                        {{"model", m.funnel}}));
+                                        {{"model", m.funnel}}, {{"model", m.per_degree}}));
   if (report) {
     std::ostringstream r;
     const auto& last = m.funnel.back();
@@ -418,7 +434,7 @@ RunAll runAllCommand(const Scenario& scenario,
   timing["training_surveys"] = secondsSince(t0);
 
   // Both protocols: held out (trained on the training mines) and in sample (on the test mine).
-  std::vector<std::pair<std::string, nlohmann::json>> funnels;
+  std::vector<std::pair<std::string, nlohmann::json>> funnels, per_degree;
   run.summary["observations"] = test_set.nodes.size();
   run.summary["pairs"] =
       test_set.nodes.size() * (test_set.nodes.size() - (test_set.nodes.empty() ? 0 : 1));
@@ -434,6 +450,7 @@ RunAll runAllCommand(const Scenario& scenario,
     run.summary[name]["pairs_file"] = pairs_file;
     timing[name] = timingJson(m, tr.seconds);
     funnels.emplace_back(name, m.funnel);
+    per_degree.emplace_back(name, m.per_degree);
   };
   if (!training.empty()) {
     std::vector<const Dataset*> ptrs;
@@ -446,7 +463,7 @@ RunAll runAllCommand(const Scenario& scenario,
   run.files.add("table1.md", table1Markdown("Scenario '" + scenario.name + "' (seed " +
                                                 std::to_string(scenario.seed) + "), " +
                                                 std::to_string(seeds.size()) + " training mine(s).",
-                                            funnels));
+                                            funnels, per_degree));
   run.files.add("summary.json", run.summary.dump(2) + "\n");
   return run;
 }

@@ -54,9 +54,10 @@ struct MatchRun {
 /// Every ordered pair of the data set through CompareNodes; graded when it is labelled.
 MatchRun matchDataset(const Dataset& dataset, const LoadedModel& model);
 
-/// table1.md: our funnels beside the paper's numbers.
-std::string table1Markdown(const std::string& title,
-                           const std::vector<std::pair<std::string, nlohmann::json>>& funnels);
+/// table1.md: our funnels beside the paper's numbers, then each protocol's per-degree funnels.
+std::string table1Markdown(
+    const std::string& title, const std::vector<std::pair<std::string, nlohmann::json>>& funnels,
+    const std::vector<std::pair<std::string, nlohmann::json>>& per_degree_funnels);
 
 /// `mineloop train DATASET... -o FILE`: model.json staged under FILE's name, with the
 /// matcher's settings from `matcher.*` overrides (key=value).
