@@ -80,6 +80,7 @@ MatcherConfig matcherConfig(const MatcherScenario& sc) {
   c.match.start_rotations = sc.start_rotations;
   c.match.select_start_by_psi = sc.select_start_by_psi;
   c.training.threshold_factor = sc.threshold_factor;
+  c.training.threshold_quantile = sc.threshold_quantile;
   c.training.logistic.positive_weight = sc.positive_weight;
   c.prepare.map2d_range = sc.map2d_range;
   c.prepare.scan3d_range = sc.scan3d_range;
@@ -96,6 +97,7 @@ nlohmann::json modelJson(const matcher::TrainingResult& result, const MatcherCon
                    {"lambda_2d", c.match.icp2d.lambda},
                    {"lambda_3d", c.match.icp3d.lambda},
                    {"threshold_factor", c.training.threshold_factor},
+                   {"threshold_quantile", c.training.threshold_quantile},
                    {"positive_weight", c.training.logistic.positive_weight},
                    {"map2d_range_m", c.prepare.map2d_range},
                    {"scan3d_range_m", c.prepare.scan3d_range}};
@@ -159,6 +161,7 @@ LoadedModel modelFromJson(const std::string& text, const std::string& source) {
   out.config.match.icp2d.lambda = jsonNumber(s, "lambda_2d", ws);
   out.config.match.icp3d.lambda = jsonNumber(s, "lambda_3d", ws);
   out.config.training.threshold_factor = jsonNumber(s, "threshold_factor", ws);
+  out.config.training.threshold_quantile = jsonNumber(s, "threshold_quantile", ws);
   out.config.training.logistic.positive_weight = jsonNumber(s, "positive_weight", ws);
   out.config.prepare.map2d_range = jsonNumber(s, "map2d_range_m", ws);
   out.config.prepare.scan3d_range = jsonNumber(s, "scan3d_range_m", ws);

@@ -305,6 +305,10 @@ const std::vector<Param>& params() {
       floatParam("matcher.threshold_factor", "", 1.0, 10.0,
                  "T_r and T_e are this times the largest value seen in a correct training match",
                  [](S& s) -> auto& { return s.matcher.threshold_factor; }),
+      floatParam("matcher.threshold_quantile", "", 0.5, 1.0,
+                 "T_r and T_e from this quantile of the correct training matches' values "
+                 "instead of the largest (1: the largest, the paper's rule)",
+                 [](S& s) -> auto& { return s.matcher.threshold_quantile; }),
       floatParam("matcher.positive_weight", "", 0.1, 100.0,
                  "Weight of correct matches in the logistic regression's likelihood",
                  [](S& s) -> auto& { return s.matcher.positive_weight; }),

@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 
 namespace mineloop::matcher {
@@ -16,6 +17,14 @@ struct Candidate {
   Alignment2d a2;
   Alignment3d a3;
 };
+
+/// The q-quantile of the values (q = 1: the largest), by the nearest rank.
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t k = static_cast<std::size_t>(std::ceil(std::clamp(q, 0.0, 1.0) * v.size()));
+  return v[std::max<std::size_t>(k, 1) - 1];
+}
 
 template <typename F>
 void forEachParallel(std::vector<Candidate*>& items, F&& f) {
@@ -58,7 +67,10 @@ TrainingResult train(const std::vector<LabelledSet>& sets, const MatchSettings& 
       continue;
     }
     DegreeModel model;
-    model.radius_threshold = s.threshold_factor * rep.max_correct_radius_diff;
+    std::vector<double> correct_radius;
+    for (const Candidate& c : all)
+      if (c.correct) correct_radius.push_back(c.radius_diff);
+    model.radius_threshold = s.threshold_factor * quantile(correct_radius, s.threshold_quantile);
     // 2D alignment of the pairs within T_r.
     std::vector<Candidate*> within;
     for (Candidate& c : all)
@@ -76,7 +88,10 @@ TrainingResult train(const std::vector<LabelledSet>& sets, const MatchSettings& 
         ++rep.correct_failed_2d;
       }
     }
-    model.mse2d_threshold = s.threshold_factor * rep.max_correct_mse2d;
+    std::vector<double> correct_mse;
+    for (const Candidate* c : within)
+      if (c->correct && c->a2.ok) correct_mse.push_back(c->a2.icp.mse);
+    model.mse2d_threshold = s.threshold_factor * quantile(correct_mse, s.threshold_quantile);
     // 3D alignment and error vectors of the pairs within T_e: the classifier's training set.
     std::vector<Candidate*> passed;
     for (Candidate* c : within)

@@ -16,6 +16,9 @@ struct LabelledSet {
 
 struct TrainingSettings {
   double threshold_factor = 1.5;  ///< T = factor x the largest value in a correct match
+  /// T = factor x this quantile of the correct matches' values instead of their largest
+  /// (1: the largest, the paper's rule).
+  double threshold_quantile = 1.0;
   LogisticSettings logistic{};
 };
 
