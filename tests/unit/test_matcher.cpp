@@ -6,6 +6,7 @@
 
 #include "matcher/classifier.hpp"
 #include "matcher/compare.hpp"
+#include "matcher/training.hpp"
 #include "matcher/tricp.hpp"
 
 namespace mineloop::matcher {
@@ -283,6 +284,40 @@ TEST(CompareNodes, EightStartSearchRecoversAnyYaw) {
     EXPECT_NEAR(std::remainder(got - yaw, 2.0 * kPi), 0.0, 0.01) << "yaw " << yaw;
     EXPECT_LT(r.icp.T_target_source.translation().norm(), 0.05);
   }
+}
+
+// ---- training ------------------------------------------------------------------------------
+
+TEST(Training, ThresholdsAreTheFactorTimesTheLargestOrTheQuantileOfCorrectMatches) {
+  // Nodes 0-2 are one junction, 3-4 others; radii give correct |dr| of 0.1, 0.5 and 0.4 (each
+  // ordered pair twice): the largest is 0.5, the nearest-rank median 0.4.
+  std::mt19937_64 rng(9);
+  const double radii[5] = {4.0, 4.1, 4.5, 3.0, 6.0};
+  LabelledSet set;
+  for (int k = 0; k < 5; ++k) {
+    NodeRecord r = recordFrom(junction2d(0.2), Eigen::Vector2d::Zero(), 3, radii[k]);
+    r.id = k;
+    r.points3d = junction3d(1500, 1.0, rng);
+    r.normals3d.assign(r.points3d.size(), Eigen::Vector3d::UnitZ());
+    set.nodes.push_back(prepareNode(r));
+  }
+  set.correct.assign(5, std::vector<char>(5, 0));
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) set.correct[i][j] = i != j;
+  std::vector<LabelledSet> sets;
+  sets.push_back(std::move(set));
+  TrainingSettings s;
+  const TrainingResult largest = train(sets, MatchSettings{}, s);
+  ASSERT_TRUE(largest.model.degrees.count(3));
+  EXPECT_NEAR(largest.model.degrees.at(3).radius_threshold, 1.5 * 0.5, 1e-12);
+  s.threshold_quantile = 0.5;
+  const TrainingResult median = train(sets, MatchSettings{}, s);
+  EXPECT_NEAR(median.model.degrees.at(3).radius_threshold, 1.5 * 0.4, 1e-12);
+  EXPECT_LE(median.model.degrees.at(3).mse2d_threshold,
+            largest.model.degrees.at(3).mse2d_threshold);
+  // No correct match of a degree: no model for it.
+  for (auto& row : sets[0].correct) std::fill(row.begin(), row.end(), 0);
+  EXPECT_FALSE(train(sets, MatchSettings{}, s).model.degrees.count(3));
 }
 
 // ---- classifier ----------------------------------------------------------------------------
