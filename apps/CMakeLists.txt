@@ -12,7 +12,7 @@ add_library(mineloop_app
 )
 target_link_libraries(mineloop_app
   PUBLIC mineloop_worldgen mineloop_sensors mineloop_robot mineloop_matcher nlohmann_json::nlohmann_json
-  PRIVATE mineloop_warnings yaml-cpp TBB::tbb)
+  PRIVATE mineloop_warnings yaml-cpp)
 
 add_executable(mineloop main.cpp)
 target_link_libraries(mineloop PRIVATE mineloop_app mineloop_warnings CLI11::CLI11)

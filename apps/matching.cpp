@@ -1,8 +1,5 @@
 #include "apps/matching.hpp"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include <chrono>
 #include <filesystem>
 #include <sstream>
@@ -49,15 +46,6 @@ nlohmann::json funnelJson(const std::vector<int>& incorrect, const std::vector<i
   for (int r = 0; r < kFunnelStages; ++r)
     f.push_back({{"stage", kFunnelNames[r]}, {"incorrect", incorrect[r]}, {"correct", correct[r]}});
   return f;
-}
-
-std::vector<matcher::PreparedNode> prepareAll(const Dataset& ds, const MatcherConfig& c) {
-  std::vector<matcher::PreparedNode> out(ds.nodes.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.size(), 1), [&](const auto& r) {
-    for (std::size_t k = r.begin(); k != r.end(); ++k)
-      out[k] = matcher::prepareNode(ds.nodes[k], c.prepare);
-  });
-  return out;
 }
 
 /// Seeds of the training mines: a stream of the scenario's seed, one draw per mine.
@@ -219,7 +207,7 @@ TrainRun trainOn(const std::vector<const Dataset*>& sets, const MatcherConfig& c
   nlohmann::json provenance = nlohmann::json::array();
   for (const Dataset* ds : sets) {
     if (!ds->truth.labelled) throw InputError(ds->source + ": no pairs_truth.csv to train on");
-    labelled.push_back({prepareAll(*ds, c), ds->truth.correct});
+    labelled.push_back({matcher::prepareNodes(ds->nodes, c.prepare), ds->truth.correct});
     provenance.push_back(ds->provenance);
   }
   run.result = matcher::train(labelled, c.match, c.training);
@@ -231,7 +219,8 @@ TrainRun trainOn(const std::vector<const Dataset*>& sets, const MatcherConfig& c
 MatchRun matchDataset(const Dataset& ds, const LoadedModel& m) {
   MatchRun run;
   auto t0 = std::chrono::steady_clock::now();
-  const std::vector<matcher::PreparedNode> nodes = prepareAll(ds, m.config);
+  const std::vector<matcher::PreparedNode> nodes =
+      matcher::prepareNodes(ds.nodes, m.config.prepare);
   run.prepare_seconds = secondsSince(t0);
   run.pairs = matcher::matchAll(nodes, m.model, m.config.match, &run.timing);
   // Grading: truth only from here on.
@@ -445,6 +434,8 @@ RunAll runAllCommand(const Scenario& scenario,
   auto protocol = [&](const std::string& name, const std::vector<const Dataset*>& sets,
                       const std::string& model_file, const std::string& pairs_file) {
     const TrainRun tr = trainOn(sets, config);
+    // Matched with the model as written to model.json, so `mineloop match` with that file
+    // gives this run's pairs.csv byte for byte.
     const LoadedModel model = modelFromJson(tr.model.dump(), model_file);
     const MatchRun m = matchDataset(test_set, model);
     run.files.add(model_file, tr.model.dump(2) + "\n");

@@ -1,7 +1,6 @@
 #include "matcher/compare.hpp"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
+#include "matcher/parallel.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -82,6 +81,13 @@ PreparedNode prepareNode(const NodeRecord& node, const PrepareSettings& s) {
   return out;
 }
 
+std::vector<PreparedNode> prepareNodes(const std::vector<NodeRecord>& nodes,
+                                       const PrepareSettings& settings) {
+  std::vector<PreparedNode> out(nodes.size());
+  parallelFor(nodes.size(), [&](std::size_t k) { out[k] = prepareNode(nodes[k], settings); });
+  return out;
+}
+
 Alignment2d align2d(const PreparedNode& source, const PreparedNode& target,
                     const MatchSettings& s) {
   Alignment2d best;
@@ -129,20 +135,22 @@ Alignment3d align3d(const PreparedNode& source, const PreparedNode& target, cons
   Rigid<3> T_init = Rigid<3>::Identity();
   T_init.linear().topLeftCorner<2, 2>() = T2.linear();
   T_init.translation().head<2>() = T2.translation();
+  Correspondences at_end;
   out.icp = trimmedIcpReestimating<3>(source.source3d, target.tree3d, T_init, s.icp3d, s.max_outer,
-                                      s.xi_tolerance);
+                                      s.xi_tolerance, &at_end);
   if (!out.icp.ok()) return out;
   out.ok = true;
-  // Median angle between the normals of the xi K best correspondences (Sec. 4.4). Normals
-  // of a PCA fit have no sign, so the angle is taken between lines (0 to 90 deg).
+  // Median angle between the normals of the xi K best correspondences (Sec. 4.4), taken from
+  // TrICP's own correspondences at the final alignment. Normals of a PCA fit have no sign, so
+  // the angle is taken between lines (0 to 90 deg).
   const std::size_t K = source.source3d.size();
   std::vector<std::pair<double, double>> pairs(K);  // squared distance, angle
   const Eigen::Matrix3d R = out.icp.T_target_source.linear();
   for (std::size_t k = 0; k < K; ++k) {
-    const auto [idx, d2] = target.tree3d.nearest(out.icp.T_target_source * source.source3d[k]);
-    const Eigen::Vector3d a = R * source.source_normals3d[k], b = target.normals3d[idx];
+    const Eigen::Vector3d a = R * source.source_normals3d[k],
+                          b = target.normals3d[at_end.target_index[k]];
     const double c = std::abs(a.dot(b)) / std::max(1e-12, a.norm() * b.norm());
-    pairs[k] = {d2, std::acos(std::min(1.0, c))};
+    pairs[k] = {at_end.squared_distance[k], std::acos(std::min(1.0, c))};
   }
   const std::size_t n = std::clamp<std::size_t>(out.icp.pairs, 1, K);
   std::nth_element(pairs.begin(), pairs.begin() + static_cast<std::ptrdiff_t>(n - 1), pairs.end());
@@ -203,13 +211,6 @@ void after3d(const Alignment3d& a3, const DegreeModel& m, const MatchSettings& s
   if (r.probability >= s.accept_probability) r.stage = Stage::kAccepted;
 }
 
-template <typename F>
-void parallelOver(const std::vector<std::size_t>& items, F&& f) {
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, items.size(), 1), [&](const auto& range) {
-    for (std::size_t k = range.begin(); k != range.end(); ++k) f(items[k]);
-  });
-}
-
 double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -248,14 +249,16 @@ std::vector<PairResult> matchAll(const std::vector<PreparedNode>& nodes, const M
   if (timing) timing->topological = secondsSince(t0);
   t0 = Clock::now();
   std::vector<Alignment2d> a2(pairs.size());
-  parallelOver(in2d, [&](std::size_t k) {
+  parallelFor(in2d.size(), [&](std::size_t m) {
+    const std::size_t k = in2d[m];
     a2[k] = align2d(nodes[pairs[k].first], nodes[pairs[k].second], s);
   });
   for (std::size_t k : in2d)
     if (after2d(a2[k], *models[k], out[k])) in3d.push_back(k);
   if (timing) timing->mse2d = secondsSince(t0);
   t0 = Clock::now();
-  parallelOver(in3d, [&](std::size_t k) {
+  parallelFor(in3d.size(), [&](std::size_t m) {
+    const std::size_t k = in3d[m];
     after3d(align3d(nodes[pairs[k].first], nodes[pairs[k].second], a2[k].icp.T_target_source, s),
             *models[k], s, out[k]);
   });

@@ -43,6 +43,9 @@ struct PreparedNode {
 };
 
 PreparedNode prepareNode(const NodeRecord& node, const PrepareSettings& settings = {});
+/// prepareNode of every node, in parallel.
+std::vector<PreparedNode> prepareNodes(const std::vector<NodeRecord>& nodes,
+                                       const PrepareSettings& settings = {});
 
 struct MatchSettings {
   TrimmedIcpSettings icp2d{2.0, 0.4, 0.0, 40, 1e-4, 1e-12, true};  ///< lambda 2 (Sec. 4.3)

@@ -1,7 +1,6 @@
 #include "matcher/training.hpp"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
+#include "matcher/parallel.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -24,13 +23,6 @@ double quantile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
   const std::size_t k = static_cast<std::size_t>(std::ceil(std::clamp(q, 0.0, 1.0) * v.size()));
   return v[std::max<std::size_t>(k, 1) - 1];
-}
-
-template <typename F>
-void forEachParallel(std::vector<Candidate*>& items, F&& f) {
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, items.size(), 1), [&](const auto& range) {
-    for (std::size_t k = range.begin(); k != range.end(); ++k) f(*items[k]);
-  });
 }
 
 }  // namespace
@@ -57,46 +49,44 @@ TrainingResult train(const std::vector<LabelledSet>& sets, const MatchSettings& 
       }
     }
     rep.pairs = static_cast<int>(all.size());
-    for (const Candidate& c : all) {
-      rep.correct += c.correct;
-      if (c.correct)
-        rep.max_correct_radius_diff = std::max(rep.max_correct_radius_diff, c.radius_diff);
-    }
+    std::vector<double> correct_radius;
+    for (const Candidate& c : all)
+      if (c.correct) correct_radius.push_back(c.radius_diff);
+    rep.correct = static_cast<int>(correct_radius.size());
     if (rep.correct == 0) {  // nothing to learn from: no model, nothing of degree d matches
       out.degrees.push_back(rep);
       continue;
     }
     DegreeModel model;
-    std::vector<double> correct_radius;
-    for (const Candidate& c : all)
-      if (c.correct) correct_radius.push_back(c.radius_diff);
+    rep.max_correct_radius_diff = quantile(correct_radius, 1.0);
     model.radius_threshold = s.threshold_factor * quantile(correct_radius, s.threshold_quantile);
     // 2D alignment of the pairs within T_r.
     std::vector<Candidate*> within;
     for (Candidate& c : all)
       if (c.radius_diff <= model.radius_threshold) within.push_back(&c);
-    forEachParallel(within, [&](Candidate& c) {
+    parallelFor(within.size(), [&](std::size_t k) {
+      Candidate& c = *within[k];
       c.a2 = align2d(sets[c.set].nodes[c.i], sets[c.set].nodes[c.j], match);
     });
     rep.after_radius = static_cast<int>(within.size());
+    std::vector<double> correct_mse;
     for (const Candidate* c : within) {
       rep.correct_after_radius += c->correct;
       if (!c->correct) continue;
       if (c->a2.ok) {
-        rep.max_correct_mse2d = std::max(rep.max_correct_mse2d, c->a2.icp.mse);
+        correct_mse.push_back(c->a2.icp.mse);
       } else {
         ++rep.correct_failed_2d;
       }
     }
-    std::vector<double> correct_mse;
-    for (const Candidate* c : within)
-      if (c->correct && c->a2.ok) correct_mse.push_back(c->a2.icp.mse);
+    rep.max_correct_mse2d = quantile(correct_mse, 1.0);
     model.mse2d_threshold = s.threshold_factor * quantile(correct_mse, s.threshold_quantile);
     // 3D alignment and error vectors of the pairs within T_e: the classifier's training set.
     std::vector<Candidate*> passed;
     for (Candidate* c : within)
       if (c->a2.ok && c->a2.icp.mse <= model.mse2d_threshold) passed.push_back(c);
-    forEachParallel(passed, [&](Candidate& c) {
+    parallelFor(passed.size(), [&](std::size_t k) {
+      Candidate& c = *passed[k];
       c.a3 =
           align3d(sets[c.set].nodes[c.i], sets[c.set].nodes[c.j], c.a2.icp.T_target_source, match);
     });

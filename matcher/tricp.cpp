@@ -144,23 +144,26 @@ bool fitRigid(const PointList<D>& src, const PointList<D>& dst, Rigid<D>& T_dst_
   return R.allFinite() && T_dst_src.translation().allFinite();
 }
 
-template <int D>
-std::vector<double> sortedResiduals(const PointList<D>& source, const KdTree<D>& target,
-                                    const Rigid<D>& T_target_source) {
-  std::vector<double> d2(source.size());
-  for (std::size_t k = 0; k < source.size(); ++k)
-    d2[k] = target.nearest(T_target_source * source[k]).second;
-  std::sort(d2.begin(), d2.end());
-  return d2;
-}
-
 // ---- TrICP --------------------------------------------------------------------------------
 
 constexpr std::size_t kParallelPoints = 8192;  ///< clouds this large query in parallel
 
+/// xi, MSE and pair count re-estimated from the residuals at the final transform.
+template <int D>
+void reestimate(TrimmedIcpResult<D>& r, std::vector<double> residuals,
+                const TrimmedIcpSettings& s) {
+  std::sort(residuals.begin(), residuals.end());
+  const OverlapEstimate e = estimateOverlap(residuals, s.lambda, s.min_overlap);
+  r.xi = e.xi;
+  r.mse = e.mse;
+  r.pairs = e.count;
+}
+
 template <int D>
 TrimmedIcpResult<D> trimmedIcp(const PointList<D>& source, const KdTree<D>& target,
-                               const Rigid<D>& T_init, const TrimmedIcpSettings& s) {
+                               const Rigid<D>& T_init, const TrimmedIcpSettings& s,
+                               Correspondences* final) {
+  if (final) *final = {};
   TrimmedIcpResult<D> r;
   r.T_target_source = T_init;
   if (source.empty()) return r;  // kEmptySource
@@ -241,47 +244,43 @@ TrimmedIcpResult<D> trimmedIcp(const PointList<D>& source, const KdTree<D>& targ
     Rigid<D> dT;
     if (!fitRigid<D>(sel_src, sel_dst, dT)) {
       r.status = IcpStatus::kDegenerate;
-      return r;
+      break;
     }
     T = dT * T;
     prev_mse = mse;
     ++r.iterations;
   }
+  // d2 and nn now hold the correspondences at r.T_target_source: the last iteration computed
+  // them there, and every way out of the loop leaves T unchanged after that.
   r.converged = r.status == IcpStatus::kConverged;
-  if (s.reestimate_at_end && s.fixed_overlap <= 0.0) {
-    const OverlapEstimate e = estimateOverlap(sortedResiduals(source, target, r.T_target_source),
-                                              s.lambda, s.min_overlap);
-    r.xi = e.xi;
-    r.mse = e.mse;
-    r.pairs = e.count;
-  }
+  if (r.ok() && s.reestimate_at_end && s.fixed_overlap <= 0.0) reestimate(r, d2, s);
+  if (final) *final = {std::move(nn), std::move(d2)};
   return r;
 }
 
 template <int D>
 TrimmedIcpResult<D> trimmedIcpReestimating(const PointList<D>& source, const KdTree<D>& target,
                                            const Rigid<D>& T_init, const TrimmedIcpSettings& s,
-                                           int max_outer, double xi_tolerance) {
+                                           int max_outer, double xi_tolerance,
+                                           Correspondences* final) {
   TrimmedIcpSettings inner = s;
   inner.reestimate_at_end = false;
   TrimmedIcpResult<D> r;
+  Correspondences at_end;
   Rigid<D> T = T_init;
   int iterations = 0;
   for (int outer = 1; outer <= std::max(1, max_outer); ++outer) {
-    r = trimmedIcp<D>(source, target, T, inner);  // xi estimated at its first iteration
+    r = trimmedIcp<D>(source, target, T, inner, &at_end);  // xi estimated at its first iteration
     iterations += r.iterations;
     r.iterations = iterations;
     r.outer_iterations = outer;
-    if (!r.ok()) return r;
-    const OverlapEstimate e = estimateOverlap(sortedResiduals(source, target, r.T_target_source),
-                                              s.lambda, s.min_overlap);
-    const bool settled = std::abs(e.xi - r.xi) < xi_tolerance;
-    r.xi = e.xi;
-    r.mse = e.mse;
-    r.pairs = e.count;
-    if (settled || s.fixed_overlap > 0.0) break;
+    if (!r.ok()) break;
+    const double xi_used = r.xi;
+    reestimate(r, at_end.squared_distance, s);
+    if (std::abs(r.xi - xi_used) < xi_tolerance || s.fixed_overlap > 0.0) break;
     T = r.T_target_source;
   }
+  if (final) *final = std::move(at_end);
   return r;
 }
 
@@ -289,19 +288,15 @@ template class KdTree<2>;
 template class KdTree<3>;
 template bool fitRigid<2>(const PointList<2>&, const PointList<2>&, Rigid<2>&);
 template bool fitRigid<3>(const PointList<3>&, const PointList<3>&, Rigid<3>&);
-template std::vector<double> sortedResiduals<2>(const PointList<2>&, const KdTree<2>&,
-                                                const Rigid<2>&);
-template std::vector<double> sortedResiduals<3>(const PointList<3>&, const KdTree<3>&,
-                                                const Rigid<3>&);
 template TrimmedIcpResult<2> trimmedIcp<2>(const PointList<2>&, const KdTree<2>&, const Rigid<2>&,
-                                           const TrimmedIcpSettings&);
+                                           const TrimmedIcpSettings&, Correspondences*);
 template TrimmedIcpResult<3> trimmedIcp<3>(const PointList<3>&, const KdTree<3>&, const Rigid<3>&,
-                                           const TrimmedIcpSettings&);
+                                           const TrimmedIcpSettings&, Correspondences*);
 template TrimmedIcpResult<2> trimmedIcpReestimating<2>(const PointList<2>&, const KdTree<2>&,
                                                        const Rigid<2>&, const TrimmedIcpSettings&,
-                                                       int, double);
+                                                       int, double, Correspondences*);
 template TrimmedIcpResult<3> trimmedIcpReestimating<3>(const PointList<3>&, const KdTree<3>&,
                                                        const Rigid<3>&, const TrimmedIcpSettings&,
-                                                       int, double);
+                                                       int, double, Correspondences*);
 
 }  // namespace mineloop::matcher

@@ -92,16 +92,18 @@ OverlapEstimate estimateOverlap(const std::vector<double>& sorted, double lambda
 template <int D>
 bool fitRigid(const PointList<D>& src, const PointList<D>& dst, Rigid<D>& T_dst_src);
 
-/// Squared distances of every source point, moved by `T_target_source`, to its nearest target
-/// point, ascending.
-template <int D>
-std::vector<double> sortedResiduals(const PointList<D>& source, const KdTree<D>& target,
-                                    const Rigid<D>& T_target_source);
+/// Every source point's nearest target point at a transform.
+struct Correspondences {
+  std::vector<unsigned> target_index;
+  std::vector<double> squared_distance;  ///< [m^2]
+};
 
-/// TrICP from `T_init`; xi is estimated at the first iteration unless fixed.
+/// TrICP from `T_init`; xi is estimated at the first iteration unless fixed. `final`, when
+/// given, receives the correspondences at the final transform (empty when no iteration ran).
 template <int D>
 TrimmedIcpResult<D> trimmedIcp(const PointList<D>& source, const KdTree<D>& target,
-                               const Rigid<D>& T_init, const TrimmedIcpSettings& settings = {});
+                               const Rigid<D>& T_init, const TrimmedIcpSettings& settings = {},
+                               Correspondences* final = nullptr);
 
 /// TrICP with the paper's outer loop (Sec. 3.3): after TrICP converges, xi is re-estimated
 /// from the final alignment, which is fed back as the new initial alignment, until xi changes
@@ -110,6 +112,7 @@ template <int D>
 TrimmedIcpResult<D> trimmedIcpReestimating(const PointList<D>& source, const KdTree<D>& target,
                                            const Rigid<D>& T_init,
                                            const TrimmedIcpSettings& settings = {},
-                                           int max_outer = 10, double xi_tolerance = 0.01);
+                                           int max_outer = 10, double xi_tolerance = 0.01,
+                                           Correspondences* final = nullptr);
 
 }  // namespace mineloop::matcher
