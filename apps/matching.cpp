@@ -62,6 +62,11 @@ void addPrefixed(OutputSet& to, const OutputSet& from, const std::string& prefix
 
 }  // namespace
 
+nlohmann::json paperFunnel() {
+  return funnelJson(std::vector<int>(kPaperIncorrect, kPaperIncorrect + kFunnelStages),
+                    std::vector<int>(kPaperCorrect, kPaperCorrect + kFunnelStages));
+}
+
 MatcherConfig matcherConfig(const MatcherScenario& sc) {
   MatcherConfig c;
   c.match.accept_probability = sc.accept_probability;

@@ -54,6 +54,9 @@ struct MatchRun {
 /// Every ordered pair of the data set through CompareNodes; graded when it is labelled.
 MatchRun matchDataset(const Dataset& dataset, const LoadedModel& model);
 
+/// The paper's Table 1 (Bruceton, in sample) as a funnel: [{stage, incorrect, correct}].
+nlohmann::json paperFunnel();
+
 /// table1.md: our funnels beside the paper's numbers, then each protocol's per-degree funnels.
 std::string table1Markdown(
     const std::string& title, const std::vector<std::pair<std::string, nlohmann::json>>& funnels,

@@ -1,0 +1,339 @@
+#include "apps/report.hpp"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "apps/dataset.hpp"
+#include "apps/format.hpp"
+#include "apps/matching.hpp"
+#include "common/error.hpp"
+#include "results/curves.hpp"
+#include "results/pairs.hpp"
+
+namespace mineloop::app {
+namespace {
+
+using matcher::PairResult;
+using matcher::Stage;
+
+nlohmann::json parseJson(const std::filesystem::path& path) {
+  try {
+    return nlohmann::json::parse(readFile(path));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path.string() + ": not valid JSON (" + e.what() + ")");
+  }
+}
+
+/// Splits a CSV text into rows of fields; the header row must be `header`.
+std::vector<std::vector<std::string>> csvRows(const std::string& text, const std::string& header,
+                                              const std::string& where) {
+  std::istringstream in(text);
+  std::string line;
+  if (!std::getline(in, line) || line != header)
+    throw InputError(where + ": header is not \"" + header + "\"");
+  const std::size_t columns = std::count(header.begin(), header.end(), ',') + 1;
+  std::vector<std::vector<std::string>> rows;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    std::vector<std::string> f;
+    std::string field;
+    std::istringstream ls(line);
+    while (std::getline(ls, field, ',')) f.push_back(field);
+    if (!line.empty() && line.back() == ',') f.emplace_back();
+    if (f.size() != columns)
+      throw InputError(where + ": line " + std::to_string(rows.size() + 2) + " has " +
+                       std::to_string(f.size()) + " fields, not " + std::to_string(columns));
+    rows.push_back(std::move(f));
+  }
+  return rows;
+}
+
+double number(const std::string& s, const std::string& where) {
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v))
+    throw InputError(where + ": \"" + s + "\" is not a number");
+  return v;
+}
+
+Eigen::Isometry3d fromXyzRpy(double x, double y, double z, double roll, double pitch, double yaw) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  T.translation() = Eigen::Vector3d(x, y, z);
+  return T;
+}
+
+struct PairsFile {
+  std::vector<PairResult> pairs;
+  std::vector<bool> truth;
+};
+
+/// pairs.csv as `mineloop match` writes it (labelled).
+PairsFile readPairs(const std::filesystem::path& path) {
+  const std::string header =
+      "i,j,truth,stage,radius_diff_m,mse2d_m2,mse3d_m2,normal_angle_rad,xi2d,xi3d,"
+      "probability,status2d,status3d,x,y,z,roll,pitch,yaw";
+  const std::string where = path.string();
+  PairsFile f;
+  for (const auto& r : csvRows(readFile(path), header, where)) {
+    const std::string at = where + ": pair " + r[0] + "," + r[1];
+    PairResult p;
+    p.i = static_cast<int>(number(r[0], at));
+    p.j = static_cast<int>(number(r[1], at));
+    if (r[2] != "0" && r[2] != "1") throw InputError(at + ": truth is not 0 or 1");
+    f.truth.push_back(r[2] == "1");
+    bool known = false;
+    for (const Stage s :
+         {Stage::kDegree, Stage::kRadius, Stage::kMse2d, Stage::kClassifier, Stage::kAccepted})
+      if (r[3] == matcher::toString(s)) p.stage = s, known = true;
+    if (!known) throw InputError(at + ": unknown stage \"" + r[3] + "\"");
+    for (int e = 0; e < matcher::kErrorElements; ++e) p.errors(e) = number(r[4 + e], at);
+    p.xi2d = number(r[8], at);
+    p.xi3d = number(r[9], at);
+    p.probability = number(r[10], at);
+    double v[6];
+    for (int k = 0; k < 6; ++k) v[k] = number(r[13 + k], at);
+    p.T_target_source = fromXyzRpy(v[0], v[1], v[2], v[3], v[4], v[5]);
+    f.pairs.push_back(p);
+  }
+  return f;
+}
+
+/// The 2D pose (x, y, yaw) as an isometry.
+Eigen::Isometry2d pose2(double x, double y, double yaw) {
+  return Eigen::Translation2d(x, y) * Eigen::Rotation2Dd(yaw);
+}
+
+std::string funnelCsv(const nlohmann::json& summary) {
+  std::ostringstream csv;
+  csv << "protocol,degree,stage,incorrect,correct\n";
+  const auto rows = [&](const std::string& protocol, const std::string& degree,
+                        const nlohmann::json& funnel) {
+    for (const auto& r : funnel)
+      csv << protocol << ',' << degree << ',' << r.at("stage").get<std::string>() << ','
+          << r.at("incorrect").get<int>() << ',' << r.at("correct").get<int>() << '\n';
+  };
+  rows("paper", "all", paperFunnel());
+  for (const char* protocol : {"held_out", "in_sample"}) {
+    if (!summary.contains(protocol)) continue;
+    const nlohmann::json& p = summary[protocol];
+    rows(protocol, "all", p.at("funnel"));
+    for (const auto& [degree, funnel] : p.at("per_degree").items()) rows(protocol, degree, funnel);
+  }
+  return csv.str();
+}
+
+/// The true and odometry tracks in the mine frame; odometry anchored at the true start pose.
+std::string trackCsv(const std::filesystem::path& path, Eigen::Isometry2d* T_world_odom) {
+  const std::string header = "t,x,y,z,roll,pitch,yaw,odom_x,odom_y,odom_yaw";
+  const auto rows = csvRows(readFile(path), header, path.string());
+  if (rows.empty()) throw InputError(path.string() + ": no samples");
+  std::ostringstream csv;
+  csv << "t,true_x,true_y,odom_x,odom_y\n";
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const std::string at = path.string() + ": line " + std::to_string(k + 2);
+    double v[10];
+    for (int c = 0; c < 10; ++c) v[c] = number(rows[k][c], at);
+    if (k == 0) *T_world_odom = pose2(v[1], v[2], v[6]) * pose2(v[7], v[8], v[9]).inverse();
+    const Eigen::Vector2d odom = *T_world_odom * Eigen::Vector2d(v[7], v[8]);
+    csv << fixed(v[0], 3) << ',' << fixed(v[1]) << ',' << fixed(v[2]) << ',' << fixed(odom.x())
+        << ',' << fixed(odom.y()) << '\n';
+  }
+  return csv.str();
+}
+
+/// Each detected node placed with odometry and with the true pose.
+std::string nodesCsv(const nlohmann::json& observations, const Eigen::Isometry2d& T_world_odom,
+                     const std::string& where) {
+  std::ostringstream csv;
+  csv << "id,degree,radius_m,odom_x,odom_y,true_x,true_y,truth_junction,truth_degree,"
+         "position_error_m\n";
+  for (const auto& o : jsonField(observations, "observations", where)) {
+    const nlohmann::json& odom = jsonField(o, "odom_local", where);
+    const nlohmann::json& local = jsonField(o, "node_local", where);
+    const nlohmann::json& truth = jsonField(o, "truth", where);
+    const nlohmann::json& world = jsonField(truth, "node_world", where);
+    const Eigen::Vector2d node_odom =
+        pose2(jsonNumber(odom, "x", where), jsonNumber(odom, "y", where),
+              jsonNumber(odom, "yaw", where)) *
+        Eigen::Vector2d(local.at(0).get<double>(), local.at(1).get<double>());
+    const Eigen::Vector2d node_world = T_world_odom * node_odom;
+    csv << o.at("id").get<int>() << ',' << o.at("degree").get<int>() << ','
+        << fixed(jsonNumber(o, "radius_m", where)) << ',' << fixed(node_world.x()) << ','
+        << fixed(node_world.y()) << ',' << fixed(world.at(0).get<double>()) << ','
+        << fixed(world.at(1).get<double>()) << ',' << truth.at("junction").get<int>() << ','
+        << truth.at("degree").get<int>() << ','
+        << fixed(jsonNumber(truth, "position_error_m", where)) << '\n';
+  }
+  return csv.str();
+}
+
+/// ROC and PR curves of each protocol, over all pairs and per true degree of the source node.
+void addCurves(const std::vector<std::pair<std::string, PairsFile>>& protocols,
+               const std::vector<int>& true_degree, OutputSet& files) {
+  std::ostringstream csv;
+  csv << "protocol,degree,curve,threshold,x,y\n";
+  nlohmann::json areas = nlohmann::json::object();
+  for (const auto& [protocol, f] : protocols) {
+    std::map<std::string, std::pair<std::vector<double>, std::vector<bool>>> groups;
+    for (std::size_t k = 0; k < f.pairs.size(); ++k) {
+      const int i = f.pairs[k].i;
+      const double score = results::rankingScore(f.pairs[k]);
+      for (const std::string& g :
+           {std::string("all"),
+            std::to_string(i >= 0 && i < static_cast<int>(true_degree.size()) ? true_degree[i]
+                                                                              : 0)}) {
+        groups[g].first.push_back(score);
+        groups[g].second.push_back(f.truth[k]);
+      }
+    }
+    for (const auto& [degree, data] : groups) {
+      const results::RankingCurves c = results::rankingCurves(data.first, data.second);
+      if (c.positives == 0 || c.negatives == 0) continue;
+      for (const auto& [name, curve] : {std::pair{"roc", &c.roc}, std::pair{"pr", &c.pr}})
+        for (const results::CurvePoint& q : *curve)
+          csv << protocol << ',' << degree << ',' << name << ',' << fixed(q.threshold, 6) << ','
+              << fixed(q.x, 6) << ',' << fixed(q.y, 6) << '\n';
+      areas[protocol][degree] = {{"roc_auc", c.roc_auc},
+                                 {"pr_auc", c.pr_auc},
+                                 {"positives", c.positives},
+                                 {"negatives", c.negatives}};
+    }
+  }
+  files.add("report/curves.csv", csv.str());
+  files.add("report/curves.json", areas.dump(2) + "\n");
+}
+
+/// Top-down overlays of the picked pairs: the target's clouds and the source's, moved into the
+/// target's node frame by the pair's final transform.
+void addOverlays(const std::string& protocol, const PairsFile& f, const Dataset& dataset,
+                 OutputSet& files) {
+  const results::PairPicks picks = results::pickPairs(f.pairs, f.truth);
+  nlohmann::json list = nlohmann::json::array();
+  constexpr std::size_t kMaxPoints = 20000;
+  for (const auto& [role, k] : {std::pair{"correct_match", picks.correct_match},
+                                std::pair{"hardest_false_positive", picks.hardest_false_positive},
+                                std::pair{"near_miss", picks.near_miss}}) {
+    if (k < 0) continue;
+    const PairResult& p = f.pairs[k];
+    if (p.i < 0 || p.j < 0 || p.i >= static_cast<int>(dataset.nodes.size()) ||
+        p.j >= static_cast<int>(dataset.nodes.size()))
+      throw InputError("pairs.csv: pair " + std::to_string(p.i) + "," + std::to_string(p.j) +
+                       " names an observation the data set does not have");
+    const matcher::NodeRecord &source = dataset.nodes[p.i], &target = dataset.nodes[p.j];
+    const std::string stem = std::string("report/overlay_") + role;
+    std::ostringstream c2, c3;
+    c2 << "cloud,x,y\n";
+    c3 << "cloud,x,y,z\n";
+    for (const auto& [name, node, T] :
+         {std::tuple{"target", &target, Eigen::Isometry3d::Identity()},
+          std::tuple{"source", &source, p.T_target_source}}) {
+      const Eigen::Isometry3d T_target_node = T;
+      for (const Eigen::Vector2d& q : node->map2d) {
+        const Eigen::Vector3d v = T_target_node * (q - node->position).homogeneous().eval();
+        c2 << name << ',' << fixed(v.x(), 3) << ',' << fixed(v.y(), 3) << '\n';
+      }
+      const std::size_t n = node->points3d.size(),
+                        stride = std::max<std::size_t>(1, (n + kMaxPoints - 1) / kMaxPoints);
+      for (std::size_t m = 0; m < n; m += stride) {
+        const Eigen::Vector3d v = T_target_node * node->points3d[m];
+        c3 << name << ',' << fixed(v.x(), 3) << ',' << fixed(v.y(), 3) << ',' << fixed(v.z(), 3)
+           << '\n';
+      }
+    }
+    files.add(stem + "_2d.csv", c2.str());
+    files.add(stem + "_3d.csv", c3.str());
+    nlohmann::json errors;
+    const char* const columns[matcher::kErrorElements] = {"radius_diff_m", "mse2d_m2", "mse3d_m2",
+                                                          "normal_angle_rad"};  // as in pairs.csv
+    for (int e = 0; e < matcher::kErrorElements; ++e) errors[columns[e]] = p.errors(e);
+    list.push_back({{"role", role},
+                    {"protocol", protocol},
+                    {"i", p.i},
+                    {"j", p.j},
+                    {"truth", f.truth[k] ? 1 : 0},
+                    {"stage", matcher::toString(p.stage)},
+                    {"probability", p.probability},
+                    {"errors", errors},
+                    {"xi2d", p.xi2d},
+                    {"xi3d", p.xi3d},
+                    {"map2d", stem.substr(7) + "_2d.csv"},
+                    {"scan3d", stem.substr(7) + "_3d.csv"}});
+  }
+  files.add("report/overlays.json", nlohmann::json{{"pairs", list}}.dump(2) + "\n");
+}
+
+}  // namespace
+
+OutputSet reportData(const std::filesystem::path& dir) {
+  OutputSet files;
+  const nlohmann::json summary = parseJson(dir / "summary.json");
+  if (!summary.contains("held_out") && !summary.contains("in_sample"))
+    throw InputError((dir / "summary.json").string() +
+                     ": no matching results (run `mineloop run` first)");
+  files.add("report/funnel.csv", funnelCsv(summary));
+
+  Eigen::Isometry2d T_world_odom = Eigen::Isometry2d::Identity();
+  files.add("report/track.csv", trackCsv(dir / "dataset/trajectory.csv", &T_world_odom));
+  const std::filesystem::path obs_path = dir / "dataset/observations.json";
+  const nlohmann::json observations = parseJson(obs_path);
+  files.add("report/nodes.csv", nodesCsv(observations, T_world_odom, obs_path.string()));
+
+  const Dataset dataset = loadDataset(dir / "dataset", true);
+  std::vector<std::pair<std::string, PairsFile>> protocols;
+  if (summary.contains("held_out"))
+    protocols.emplace_back("held_out", readPairs(dir / "pairs.csv"));
+  if (summary.contains("in_sample"))
+    protocols.emplace_back("in_sample", readPairs(dir / "pairs_in_sample.csv"));
+  for (const auto& [name, f] : protocols)
+    if (f.pairs.size() != dataset.nodes.size() * (dataset.nodes.size() - 1))
+      throw InputError(name + " pairs: " + std::to_string(f.pairs.size()) + " rows for " +
+                       std::to_string(dataset.nodes.size()) + " observations");
+  addCurves(protocols, dataset.truth.degree, files);
+  addOverlays(protocols.front().first, protocols.front().second, dataset, files);
+  return files;
+}
+
+std::filesystem::path resultsScriptDir() {
+  if (const char* env = std::getenv("MINELOOP_RESULTS_DIR")) return env;
+  return MINELOOP_RESULTS_DIR;
+}
+
+void runPlotScript(const std::string& script, const std::filesystem::path& dir) {
+  const char* env = std::getenv("MINELOOP_PYTHON");
+  const std::string python = env ? env : "/usr/bin/python3";
+  const std::string path = (resultsScriptDir() / script).string();
+  const std::string target = dir.string();
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("cannot start " + python);
+  if (pid == 0) {
+    const char* argv[] = {python.c_str(), path.c_str(), target.c_str(), nullptr};
+    execv(python.c_str(), const_cast<char* const*>(argv));
+    _exit(127);
+  }
+  int status = 0;
+  if (waitpid(pid, &status, 0) < 0) throw std::runtime_error("lost " + python);
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+  if (code == 2) throw InputError(script + " rejected " + target);
+  if (code == 127)
+    throw std::runtime_error("cannot run " + python +
+                             " (install python3-matplotlib; "
+                             "scripts/install-deps does)");
+  if (code != 0)
+    throw std::runtime_error(script + " failed on " + target + " (exit " + std::to_string(code) +
+                             ")");
+}
+
+}  // namespace mineloop::app
