@@ -9,10 +9,17 @@ add_library(mineloop_app
   format.cpp
   dataset.cpp
   matching.cpp
+  report.cpp
+  regress.cpp
+  sweep.cpp
+  mpi.cpp          # the only file that includes MPI
 )
 target_link_libraries(mineloop_app
-  PUBLIC mineloop_worldgen mineloop_sensors mineloop_robot mineloop_matcher nlohmann_json::nlohmann_json
-  PRIVATE mineloop_warnings yaml-cpp)
+  PUBLIC mineloop_worldgen mineloop_sensors mineloop_robot mineloop_matcher mineloop_results
+         nlohmann_json::nlohmann_json
+  PRIVATE mineloop_warnings yaml-cpp TBB::tbb MPI::MPI_C)
 
 add_executable(mineloop main.cpp)
 target_link_libraries(mineloop PRIVATE mineloop_app mineloop_warnings CLI11::CLI11)
+# The plotting scripts of the report and the sweeps (MINELOOP_RESULTS_DIR overrides it).
+target_compile_definitions(mineloop_app PRIVATE MINELOOP_RESULTS_DIR="${PROJECT_SOURCE_DIR}/results")

@@ -4,9 +4,9 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <map>
-#include <filesystem>
 #include <optional>
 
 #include <unistd.h>
@@ -14,9 +14,14 @@
 #include <chrono>
 
 #include "apps/commands.hpp"
+#include "apps/format.hpp"
 #include "apps/matching.hpp"
+#include "apps/mpi.hpp"
+#include "apps/regress.hpp"
+#include "apps/report.hpp"
 #include "apps/scenario.hpp"
 #include "apps/survey_files.hpp"
+#include "apps/sweep.hpp"
 #include "common/error.hpp"
 
 namespace {
@@ -33,6 +38,7 @@ struct Common {
     return seed ? std::optional<std::uint64_t>(static_cast<std::uint64_t>(*seed)) : std::nullopt;
   }
   std::vector<std::string> sets;
+  bool no_report = false;  ///< `run` only
 };
 
 void addCommon(CLI::App* cmd, Common& c) {
@@ -133,6 +139,98 @@ int survey(const Common& c, bool with_generation) {
   return 0;
 }
 
+/// `report`: DIR/report/ (the figures' data), then DIR/figures/ and DIR/report.md.
+int report(const std::string& dir) {
+  using namespace mineloop::app;
+  reportData(dir).commit(dir);
+  runPlotScript("plot_report.py", dir);
+  std::cout << "wrote " << dir << "/report.md (figures in " << dir << "/figures/)\n";
+  return 0;
+}
+
+struct RegressOptions {
+  std::string run, reference;
+  bool update = false;
+  mineloop::results::RegressionTolerance tolerance;
+};
+
+/// `regress`: exit 0 when the run is within the tolerances of the reference, 1 when not.
+int regress(const RegressOptions& o) {
+  using namespace mineloop::app;
+  const nlohmann::json summary = readSummary(o.run);
+  if (o.update) {
+    OutputSet files;
+    const std::filesystem::path ref(o.reference);
+    files.add(ref.filename().string(), referenceJson(summary, o.run).dump(2) + "\n");
+    files.commit(ref.has_parent_path() ? ref.parent_path() : std::filesystem::path("."));
+    std::cout << "wrote " << o.reference << "\n";
+    return 0;
+  }
+  const auto report = mineloop::results::compareRuns(
+      runRecord(readSummary(o.reference), o.reference), runRecord(summary, o.run), o.tolerance);
+  std::cout << report.table() << "\n"
+            << (report.passed ? "regression: within the tolerances of "
+                              : "regression: FAILED against ")
+            << o.reference << "\n";
+  return report.passed ? 0 : 1;
+}
+
+struct SweepOptions {
+  std::string file, out_dir, shard;
+  int jobs = 0;
+};
+
+/// `sweep`: this process's share of the items (an MPI rank's, a --shard's, or all of them),
+/// then, once every item is finished, the merged sweep.csv and its figure.
+int sweep(const SweepOptions& o) {
+  using namespace mineloop::app;
+  const MpiWorld mpi;
+  const SweepSpec spec = parseSweep(readFile(o.file), o.file);
+  const std::vector<SweepItem> items = sweepItems(spec);
+  if (mpi.size() > 1 && !o.shard.empty())
+    throw mineloop::InputError("--shard and mpirun split the items twice; use one of them");
+  const SweepSplit split = mpi.size() > 1    ? SweepSplit{mpi.rank(), mpi.size()}
+                           : o.shard.empty() ? SweepSplit{}
+                                             : parseShard(o.shard);
+  const std::string who =
+      split.parts > 1 ? "[" + std::to_string(split.part) + "/" + std::to_string(split.parts) + "] "
+                      : "";
+  SweepProgress progress;
+  int finished = 0;
+  progress.item_done = [&](const SweepItem& item, double seconds, const std::string& status) {
+    std::cout << who << "item " << item.index << " (point " << item.point << ", seed "
+              << item.seed_index << "): " << status << " in " << mineloop::app::fixed(seconds, 1)
+              << " s [" << ++finished << "/" << progress.to_run << "]" << std::endl;
+  };
+  int code = 0;
+  try {
+    runSweepItems(spec, items, o.out_dir, split, o.jobs, progress);
+  } catch (const mineloop::InputError& e) {
+    std::cerr << "mineloop: error: " << who << e.what() << "\n";
+    code = 2;
+  } catch (const std::exception& e) {
+    std::cerr << "mineloop: internal error: " << who << e.what() << "\n";
+    code = 1;
+  }
+  code = mpi.maxOver(code);  // every rank has finished its share here
+  if (code != 0) return code;
+  if (mpi.rank() != 0) return 0;
+  const std::vector<int> missing = missingItems(items, o.out_dir);
+  std::cout << who << "sweep '" << spec.name << "': " << items.size() << " items, "
+            << progress.to_run << " run here, " << progress.already_done << " already finished\n";
+  if (!missing.empty()) {
+    std::cout << missing.size()
+              << " item(s) not finished yet (other shards); run the sweep "
+                 "again without --shard to finish and merge\n";
+    return 0;
+  }
+  mergeSweep(spec, items, o.out_dir);
+  runPlotScript("plot_sweep.py", o.out_dir);
+  std::cout << "wrote " << o.out_dir << "/{sweep.csv, sweep.json, sweep.png, sweep.md, "
+            << "sweep_timing.csv}\n";
+  return 0;
+}
+
 /// `run`: every stage on a scenario (generation, survey of the test and training mines,
 /// training, matching under both protocols).
 int runAll(const Common& c) {
@@ -154,7 +252,7 @@ int runAll(const Common& c) {
   }
   std::cout << "wrote " << c.out_dir
             << "/{summary.json, table1.md, pairs.csv, model.json, dataset/, training/, ...}\n";
-  return 0;
+  return c.no_report ? 0 : report(c.out_dir);
 }
 
 }  // namespace
@@ -170,10 +268,10 @@ int main(int argc, char** argv) {
   CLI::App* cmd_generate = app.add_subcommand(
       "generate", "Generate a mine: plan, truth topology (GVD), mesh and map picture");
   addCommon(cmd_generate, gen);
-  CLI::App* cmd_run =
-      app.add_subcommand(
-          "run", "Run every stage on a scenario: generation, surveys, training, matching");
+  CLI::App* cmd_run = app.add_subcommand(
+      "run", "Run every stage on a scenario: generation, surveys, training, matching");
   addCommon(cmd_run, run);
+  cmd_run->add_flag("--no-report", run.no_report, "Skip report.md and its figures");
   CLI::App* cmd_survey = app.add_subcommand(
       "survey", "Drive the robot through the mine: data set of node observations, OctoMap, tracks");
   addCommon(cmd_survey, survey_opts);
@@ -192,8 +290,9 @@ int main(int argc, char** argv) {
       ->required();
   cmd_train->add_option("-o,--out", train_out, "Model file to write (model.json)")->required();
   std::vector<std::string> train_sets_overrides;
-  cmd_train->add_option("--set", train_sets_overrides,
-                        "Matcher setting: --set matcher.key=value (repeatable)")
+  cmd_train
+      ->add_option("--set", train_sets_overrides,
+                   "Matcher setting: --set matcher.key=value (repeatable)")
       ->allow_extra_args(false);
   std::string match_set, match_model, match_out;
   CLI::App* cmd_match =
@@ -204,6 +303,47 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
   cmd_match->add_option("-o,--out", match_out, "Output directory")->required();
+  SweepOptions sweep_opts;
+  CLI::App* cmd_sweep = app.add_subcommand(
+      "sweep", "Run a scenario over a grid of parameter values and seeds (MPI: mpirun -np N)");
+  cmd_sweep->add_option("sweep", sweep_opts.file, "Sweep YAML file")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd_sweep->add_option("-o,--out", sweep_opts.out_dir, "Output directory")->required();
+  cmd_sweep->add_option("--shard", sweep_opts.shard,
+                        "Run only the items i, i+N, ... of shard i/N (batch job arrays)");
+  cmd_sweep->add_option("-j,--jobs", sweep_opts.jobs, "Items run at once (0: all cores)")
+      ->check(CLI::Range(0, 1024));
+  RegressOptions regress_opts;
+  CLI::App* cmd_regress = app.add_subcommand(
+      "regress", "Compare a run's funnels with a reference; exit 1 beyond the tolerances");
+  cmd_regress
+      ->add_option("run", regress_opts.run,
+                   "Output directory of `mineloop run` (or its summary.json)")
+      ->required()
+      ->check(CLI::ExistingPath);
+  cmd_regress->add_option("--reference", regress_opts.reference, "Reference file")->required();
+  cmd_regress->add_flag("--update", regress_opts.update,
+                        "Write the reference from the run instead");
+  cmd_regress
+      ->add_option("--recall-drop", regress_opts.tolerance.recall_drop,
+                   "Largest allowed drop of recall at any stage")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  cmd_regress
+      ->add_option("--fp-rise", regress_opts.tolerance.fp_rise,
+                   "Incorrect pairs may rise by this many at any stage ...")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000000));
+  cmd_regress
+      ->add_option("--fp-rise-fraction", regress_opts.tolerance.fp_rise_fraction,
+                   "... or by this fraction of the reference, if larger")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 10.0));
+  std::string report_dir;
+  CLI::App* cmd_report = app.add_subcommand(
+      "report", "Write DIR/report.md and its figures from the output of `mineloop run`");
+  cmd_report->add_option("dir", report_dir, "Output directory of `mineloop run`")->required();
   CLI::App* cmd_schema =
       app.add_subcommand("schema", "Print every scenario key with type, unit, default and range");
   bool markdown = false;
@@ -236,6 +376,9 @@ int main(int argc, char** argv) {
       std::cout << report << "\nwrote " << match_out << "/{pairs.csv, summary.json, table1.md}\n";
       return 0;
     }
+    if (*cmd_report) return report(report_dir);
+    if (*cmd_sweep) return sweep(sweep_opts);
+    if (*cmd_regress) return regress(regress_opts);
     if (*cmd_survey) return survey(survey_opts, false);
     if (*cmd_scan) return scan(scan_opts, pose);
     if (*cmd_schema) {

@@ -2,7 +2,7 @@ include(GoogleTest)
 
 file(GLOB MINELOOP_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(mineloop_tests ${MINELOOP_UNIT_TESTS})
-target_link_libraries(mineloop_tests PRIVATE mineloop_worldgen mineloop_sensors mineloop_robot mineloop_matcher mineloop_app mineloop_warnings
+target_link_libraries(mineloop_tests PRIVATE mineloop_worldgen mineloop_sensors mineloop_robot mineloop_matcher mineloop_results mineloop_app mineloop_warnings
                       GTest::gtest GTest::gtest_main)
 target_compile_definitions(mineloop_tests PRIVATE
   MINELOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -12,3 +12,24 @@ gtest_discover_tests(mineloop_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 add_test(NAME e2e.cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/cli.sh $<TARGET_FILE:mineloop>
          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/e2e-out)
 set_tests_properties(e2e.cli PROPERTIES LABELS e2e TIMEOUT 3000)
+
+# Sweeps: the same merged bytes serially, in shards, under mpirun -np 2 and after a resume.
+add_test(NAME sweep.distributed COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep/distributed.sh
+         $<TARGET_FILE:mineloop> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/sweep-out)
+set_tests_properties(sweep.distributed PROPERTIES LABELS sweep TIMEOUT 900)
+
+# The regression suite: small scenarios against their committed references; and a check
+# that it catches a deliberately broken matcher.
+file(GLOB MINELOOP_REGRESSION_SCENARIOS CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/scenarios/regression/*.yaml)
+foreach(scenario ${MINELOOP_REGRESSION_SCENARIOS})
+  get_filename_component(name ${scenario} NAME_WE)
+  add_test(NAME regression.${name}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/regression/check.sh $<TARGET_FILE:mineloop>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/regression-out ${name})
+  set_tests_properties(regression.${name} PROPERTIES LABELS regression TIMEOUT 900)
+endforeach()
+add_test(NAME regression.catches_degradation
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/regression/degradation.sh $<TARGET_FILE:mineloop>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/regression-degraded)
+set_tests_properties(regression.catches_degradation PROPERTIES LABELS regression TIMEOUT 900)

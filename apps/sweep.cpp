@@ -1,0 +1,341 @@
+#include "apps/sweep.hpp"
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+#include <yaml-cpp/yaml.h>
+
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "apps/commands.hpp"
+#include "apps/format.hpp"
+#include "apps/matching.hpp"
+#include "apps/output.hpp"
+#include "common/error.hpp"
+#include "common/rng.hpp"
+
+namespace mineloop::app {
+namespace {
+
+const char* const kProtocols[] = {"held_out", "in_sample"};
+const char* const kStages[] = {"original", "degree", "radius", "mse2d", "classifier"};
+
+std::string itemName(int index) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "items/item_%04d.json", index);
+  return buf;
+}
+
+std::vector<std::string> header(const SweepSpec& spec) {
+  std::vector<std::string> h{"item", "point", "seed_index", "seed"};
+  for (const SweepParameter& p : spec.parameters) h.push_back(p.key);
+  for (const char* c : {"status", "observations", "pairs", "correct_pairs", "degree_accuracy",
+                        "position_error_median_m", "radius_error_median_m"})
+    h.emplace_back(c);
+  for (const char* p : kProtocols)
+    for (const char* s : kStages) {
+      h.push_back(std::string(p) + "_" + s + "_correct");
+      h.push_back(std::string(p) + "_" + s + "_incorrect");
+    }
+  for (const char* p : kProtocols) {
+    h.push_back(std::string(p) + "_recall");
+    h.push_back(std::string(p) + "_false_positives");
+  }
+  return h;
+}
+
+/// The sweep.csv row of a finished item; `summary` is null when the pipeline failed.
+std::vector<std::string> row(const SweepItem& item, const nlohmann::json& summary,
+                             const std::string& status) {
+  std::vector<std::string> r{std::to_string(item.index), std::to_string(item.point),
+                             std::to_string(item.seed_index), std::to_string(item.seed)};
+  r.insert(r.end(), item.values.begin(), item.values.end());
+  r.push_back(status);
+  const auto num = [&](const nlohmann::json& j, const char* key, int digits) {
+    return j.contains(key) && j[key].is_number() ? fixed(j[key].get<double>(), digits)
+                                                 : std::string();
+  };
+  const nlohmann::json det = summary.is_object() && summary.contains("detection")
+                                 ? summary["detection"]
+                                 : nlohmann::json::object();
+  r.push_back(summary.is_object() ? std::to_string(summary.value("observations", 0)) : "");
+  r.push_back(summary.is_object() ? std::to_string(summary.value("pairs", 0)) : "");
+  r.push_back(summary.is_object() ? std::to_string(summary.value("correct_pairs", 0)) : "");
+  r.push_back(num(det, "degree_accuracy", 4));
+  r.push_back(num(det, "position_error_median_m", 4));
+  r.push_back(num(det, "radius_error_median_m", 4));
+  std::map<std::string, std::pair<std::string, std::string>> last;  // protocol -> classifier
+  for (const char* p : kProtocols) {
+    const bool has = summary.is_object() && summary.contains(p);
+    for (int s = 0; s < 5; ++s) {
+      std::string c, i;
+      if (has) {
+        for (const auto& f : summary[p]["funnel"])
+          if (f["stage"] == kStages[s]) {
+            c = std::to_string(f["correct"].get<int>());
+            i = std::to_string(f["incorrect"].get<int>());
+          }
+      }
+      r.push_back(c);
+      r.push_back(i);
+      if (s == 4) last[p] = {c, i};
+    }
+  }
+  const int correct_pairs = summary.is_object() ? summary.value("correct_pairs", 0) : 0;
+  for (const char* p : kProtocols) {
+    const auto& [c, i] = last[p];
+    r.push_back(c.empty() || correct_pairs == 0 ? std::string()
+                                                : fixed(std::stod(c) / correct_pairs, 4));
+    r.push_back(i);
+  }
+  return r;
+}
+
+std::string joinCsv(const std::vector<std::string>& fields) {
+  std::string s;
+  for (std::size_t k = 0; k < fields.size(); ++k) s += (k ? "," : "") + fields[k];
+  return s + "\n";
+}
+
+/// The finished item's file, checked against what this sweep would run; null when absent.
+nlohmann::json readItem(const SweepItem& item, const std::filesystem::path& dir) {
+  const std::filesystem::path path = dir / itemName(item.index);
+  if (!std::filesystem::exists(path)) return nullptr;
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(readFile(path));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path.string() + ": not valid JSON (" + e.what() + ")");
+  }
+  if (!j.is_object() || j.value("format", "") != "mineloop.sweep_item/1" ||
+      !j.contains("scenario") || !j.contains("row") || !j["row"].is_array())
+    throw InputError(path.string() + ": not a sweep item file");
+  if (j["scenario"] != resolvedYaml(item.scenario))
+    throw InputError(path.string() +
+                     ": finished by a different sweep (its scenario differs); use a new output "
+                     "directory or remove the old items");
+  return j;
+}
+
+}  // namespace
+
+SweepSpec parseSweep(const std::string& yaml_text, const std::filesystem::path& source) {
+  const std::string where = source.string();
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(where + ": malformed YAML (" + e.what() + ")");
+  }
+  if (!root.IsMap()) throw InputError(where + ": not a mapping");
+  SweepSpec spec;
+  const std::set<std::string> known{"name", "base", "seed", "seeds", "set", "parameters"};
+  for (const auto& kv : root) {
+    const std::string key = kv.first.as<std::string>();
+    if (!known.count(key))
+      throw InputError(where + ": unknown key \"" + key +
+                       "\" (known: name, base, seed, seeds, set, parameters)");
+  }
+  const auto scalar = [&](const char* key) -> std::string {
+    const YAML::Node n = root[key];
+    if (!n) throw InputError(where + ": missing \"" + key + "\"");
+    if (!n.IsScalar()) throw InputError(where + ": \"" + key + "\" is not a scalar");
+    return n.Scalar();
+  };
+  const auto integer = [&](const char* key, long long lo) {
+    const std::string text = scalar(key);
+    try {
+      std::size_t used = 0;
+      const long long v = std::stoll(text, &used);
+      if (used == text.size() && v >= lo) return v;
+    } catch (const std::exception&) {
+    }
+    throw InputError(where + ": \"" + key + "\" must be an integer >= " + std::to_string(lo) +
+                     ", not \"" + text + "\"");
+  };
+  spec.name = scalar("name");
+  spec.base = scalar("base");
+  if (spec.base.is_relative()) spec.base = source.parent_path() / spec.base;
+  spec.seed = root["seed"] ? static_cast<std::uint64_t>(integer("seed", 0)) : 1;
+  spec.seeds = root["seeds"] ? static_cast<int>(integer("seeds", 1)) : 1;
+  if (spec.seeds > 1000) throw InputError(where + ": \"seeds\" above 1000");
+  if (const YAML::Node sets = root["set"]) {
+    if (!sets.IsMap()) throw InputError(where + ": \"set\" is not a mapping of key: value");
+    for (const auto& kv : sets) {
+      if (!kv.second.IsScalar())
+        throw InputError(where + ": set." + kv.first.as<std::string>() + " is not a scalar");
+      spec.sets.push_back(kv.first.as<std::string>() + "=" + kv.second.Scalar());
+    }
+  }
+  const YAML::Node params = root["parameters"];
+  if (!params || !params.IsSequence() || params.size() == 0)
+    throw InputError(where + ": \"parameters\" must be a non-empty list of {key, values}");
+  for (std::size_t k = 0; k < params.size(); ++k) {
+    const YAML::Node p = params[k];
+    const std::string at = where + ": parameters[" + std::to_string(k) + "]";
+    if (!p.IsMap()) throw InputError(at + " is not a mapping");
+    for (const auto& kv : p) {
+      const std::string key = kv.first.as<std::string>();
+      if (key != "key" && key != "values")
+        throw InputError(at + ": unknown key \"" + key + "\" (known: key, values)");
+    }
+    if (!p["key"] || !p["key"].IsScalar()) throw InputError(at + ": missing \"key\"");
+    SweepParameter sp;
+    sp.key = p["key"].Scalar();
+    const YAML::Node values = p["values"];
+    if (!values || !values.IsSequence() || values.size() == 0)
+      throw InputError(at + ": \"values\" must be a non-empty list");
+    for (const auto& v : values) {
+      if (!v.IsScalar()) throw InputError(at + ": a value of " + sp.key + " is not a scalar");
+      sp.values.push_back(v.Scalar());
+    }
+    for (const SweepParameter& other : spec.parameters)
+      if (other.key == sp.key) throw InputError(at + ": " + sp.key + " is swept twice");
+    spec.parameters.push_back(std::move(sp));
+  }
+  return spec;
+}
+
+std::vector<SweepItem> sweepItems(const SweepSpec& spec) {
+  const std::string base_text = readFile(spec.base);
+  int points = 1;
+  for (const SweepParameter& p : spec.parameters) {
+    if (points > 100000 / static_cast<int>(p.values.size()))
+      throw InputError(spec.name + ": more than 100000 points");
+    points *= static_cast<int>(p.values.size());
+  }
+  Rng seeds_stream(spec.seed, "sweep.seed");
+  std::vector<std::uint64_t> seeds;
+  for (int s = 0; s < spec.seeds; ++s) seeds.push_back(seeds_stream.fork(s).next() >> 1);
+  std::vector<SweepItem> items;
+  for (int point = 0; point < points; ++point) {
+    std::vector<std::string> values(spec.parameters.size());
+    int rest = point;
+    for (int p = static_cast<int>(spec.parameters.size()) - 1; p >= 0; --p) {
+      const auto& v = spec.parameters[p].values;
+      values[p] = v[rest % v.size()];
+      rest /= static_cast<int>(v.size());
+    }
+    std::vector<std::string> overrides = spec.sets;
+    for (std::size_t p = 0; p < values.size(); ++p)
+      overrides.push_back(spec.parameters[p].key + "=" + values[p]);
+    for (int s = 0; s < spec.seeds; ++s) {
+      SweepItem item;
+      item.index = point * spec.seeds + s;
+      item.point = point;
+      item.seed_index = s;
+      item.seed = seeds[s];
+      item.values = values;
+      item.scenario = parseScenario(base_text, spec.base.string(), overrides, item.seed);
+      items.push_back(std::move(item));
+    }
+  }
+  return items;
+}
+
+SweepSplit parseShard(const std::string& text) {
+  SweepSplit s;
+  char extra = 0;
+  if (std::sscanf(text.c_str(), "%d/%d%c", &s.part, &s.parts, &extra) != 2 || s.parts < 1 ||
+      s.part < 0 || s.part >= s.parts)
+    throw InputError("--shard \"" + text + "\": expected i/N with 0 <= i < N");
+  return s;
+}
+
+std::vector<int> missingItems(const std::vector<SweepItem>& items,
+                              const std::filesystem::path& dir) {
+  std::vector<int> missing;
+  for (const SweepItem& item : items)
+    if (readItem(item, dir).is_null()) missing.push_back(item.index);
+  return missing;
+}
+
+void runSweepItems(const SweepSpec& spec, const std::vector<SweepItem>& items,
+                   const std::filesystem::path& dir, SweepSplit split, int jobs,
+                   SweepProgress& progress) {
+  std::vector<const SweepItem*> todo;
+  for (const SweepItem& item : items) {
+    if (item.index % split.parts != split.part) continue;
+    if (readItem(item, dir).is_null())
+      todo.push_back(&item);
+    else
+      ++progress.already_done;
+  }
+  progress.to_run = static_cast<int>(todo.size());
+  std::mutex report;
+  tbb::task_arena arena(jobs > 0 ? jobs : tbb::task_arena::automatic);
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, todo.size(), std::size_t{1}, [&](std::size_t k) {
+      const SweepItem& item = *todo[k];
+      const auto t0 = std::chrono::steady_clock::now();
+      nlohmann::json summary;
+      std::string status = "ok";
+      try {
+        summary = runAllCommand(item.scenario, [](const std::string&) {
+                    return robot::SurveyProgress{};
+                  }).summary;
+      } catch (const std::exception& e) {
+        // A pipeline that breaks is a result of the sweep; the message is deterministic.
+        status = std::string("failed: ") + e.what();
+        for (char& c : status)
+          if (c == ',' || c == '\n') c = ';';
+      }
+      const double seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      nlohmann::json j;
+      j["format"] = "mineloop.sweep_item/1";
+      j["sweep"] = spec.name;
+      j["item"] = item.index;
+      j["scenario"] = resolvedYaml(item.scenario);
+      j["row"] = row(item, summary, status);
+      j["timing_s"] = summary.is_object() && summary.contains("timing_s")
+                          ? summary["timing_s"]
+                          : nlohmann::json::object();
+      j["wall_s"] = seconds;
+      OutputSet out;
+      out.add(itemName(item.index), j.dump(1) + "\n");
+      out.commit(dir);
+      if (progress.item_done) {
+        std::lock_guard<std::mutex> lock(report);
+        progress.item_done(item, seconds, status);
+      }
+    });
+  });
+}
+
+void mergeSweep(const SweepSpec& spec, const std::vector<SweepItem>& items,
+                const std::filesystem::path& dir) {
+  std::string csv = joinCsv(header(spec));
+  std::string timing = "item,wall_s\n";
+  for (const SweepItem& item : items) {
+    const nlohmann::json j = readItem(item, dir);
+    if (j.is_null())
+      throw InputError(dir.string() + ": item " + std::to_string(item.index) +
+                       " is not finished; run the sweep again to finish it");
+    csv += joinCsv(j["row"].get<std::vector<std::string>>());
+    timing += std::to_string(item.index) + "," + fixed(j.value("wall_s", 0.0), 2) + "\n";
+  }
+  nlohmann::json params = nlohmann::json::array();
+  for (const SweepParameter& p : spec.parameters)
+    params.push_back({{"key", p.key}, {"values", p.values}});
+  const nlohmann::json doc = {{"format", "mineloop.sweep/1"},
+                              {"name", spec.name},
+                              {"base", spec.base.filename().string()},
+                              {"seed", spec.seed},
+                              {"seeds", spec.seeds},
+                              {"set", spec.sets},
+                              {"parameters", params},
+                              {"items", items.size()}};
+  OutputSet out;
+  out.add("sweep.csv", csv);
+  out.add("sweep.json", doc.dump(2) + "\n");
+  out.add("sweep_timing.csv", timing);
+  out.commit(dir);
+}
+
+}  // namespace mineloop::app
