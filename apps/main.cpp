@@ -178,6 +178,7 @@ int regress(const RegressOptions& o) {
 struct SweepOptions {
   std::string file, out_dir, shard;
   int jobs = 0;
+  bool dry_run = false;
 };
 
 /// `sweep`: this process's share of the items (an MPI rank's, a --shard's, or all of them),
@@ -187,6 +188,11 @@ int sweep(const SweepOptions& o) {
   const MpiWorld mpi;
   const SweepSpec spec = parseSweep(readFile(o.file), o.file);
   const std::vector<SweepItem> items = sweepItems(spec);
+  if (o.dry_run) {
+    std::cout << "sweep '" << spec.name << "': " << items.size() << " items (" << spec.seeds
+              << " seed(s) per point), every scenario valid\n";
+    return 0;
+  }
   if (mpi.size() > 1 && !o.shard.empty())
     throw mineloop::InputError("--shard and mpirun split the items twice; use one of them");
   const SweepSplit split = mpi.size() > 1    ? SweepSplit{mpi.rank(), mpi.size()}
@@ -309,7 +315,9 @@ int main(int argc, char** argv) {
   cmd_sweep->add_option("sweep", sweep_opts.file, "Sweep YAML file")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd_sweep->add_option("-o,--out", sweep_opts.out_dir, "Output directory")->required();
+  cmd_sweep->add_option("-o,--out", sweep_opts.out_dir, "Output directory");
+  cmd_sweep->add_flag("--dry-run", sweep_opts.dry_run,
+                      "Check the sweep file and every item's scenario, run nothing");
   cmd_sweep->add_option("--shard", sweep_opts.shard,
                         "Run only the items i, i+N, ... of shard i/N (batch job arrays)");
   cmd_sweep->add_option("-j,--jobs", sweep_opts.jobs, "Items run at once (0: all cores)")
@@ -377,7 +385,11 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*cmd_report) return report(report_dir);
-    if (*cmd_sweep) return sweep(sweep_opts);
+    if (*cmd_sweep) {
+      if (sweep_opts.out_dir.empty() && !sweep_opts.dry_run)
+        throw mineloop::InputError("sweep: -o,--out is required");
+      return sweep(sweep_opts);
+    }
     if (*cmd_regress) return regress(regress_opts);
     if (*cmd_survey) return survey(survey_opts, false);
     if (*cmd_scan) return scan(scan_opts, pose);

@@ -293,10 +293,11 @@ OutputSet reportData(const std::filesystem::path& dir) {
 
   const Dataset dataset = loadDataset(dir / "dataset", true);
   std::vector<std::pair<std::string, PairsFile>> protocols;
-  if (summary.contains("held_out"))
-    protocols.emplace_back("held_out", readPairs(dir / "pairs.csv"));
-  if (summary.contains("in_sample"))
-    protocols.emplace_back("in_sample", readPairs(dir / "pairs_in_sample.csv"));
+  for (const char* protocol : {"held_out", "in_sample"})
+    if (summary.contains(protocol))
+      protocols.emplace_back(
+          protocol, readPairs(dir / jsonString(summary[protocol], "pairs_file",
+                                               (dir / "summary.json").string() + ": " + protocol)));
   for (const auto& [name, f] : protocols)
     if (f.pairs.size() != dataset.nodes.size() * (dataset.nodes.size() - 1))
       throw InputError(name + " pairs: " + std::to_string(f.pairs.size()) + " rows for " +

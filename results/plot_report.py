@@ -62,6 +62,11 @@ def load_summary(path):
     for k in ["degree_accuracy", "position_error_median_m", "radius_error_median_m",
               "coverage_min"]:
         out[k] = float(pl.get(s, path, ["detection", k], float))
+    out["pairs_files"] = {}
+    for p in ("held_out", "in_sample"):
+        block = s.get(p)
+        if isinstance(block, dict) and isinstance(block.get("pairs_file"), str):
+            out["pairs_files"][p] = block["pairs_file"]
     return out
 
 
@@ -315,7 +320,10 @@ def load_all(d):
     data["funnel"] = load_funnel(os.path.join(rep, "funnel.csv"))
     data["protocols"] = [p for p in pl.PROTOCOLS if (p, "all") in data["funnel"]]
     data["primary"] = data["protocols"][0]
+    # Each protocol names its pairs file (a run without training mines has only in_sample,
+    # in pairs.csv).
     files = {"held_out": "pairs.csv", "in_sample": "pairs_in_sample.csv"}
+    files.update(data["summary"]["pairs_files"])
     data["pairs"] = {p: load_pairs(os.path.join(d, files[p]), degrees, true_degrees)
                      for p in data["protocols"]}
     data["track"] = load_track(os.path.join(rep, "track.csv"))

@@ -33,3 +33,13 @@ add_test(NAME regression.catches_degradation
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/regression/degradation.sh $<TARGET_FILE:mineloop>
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/regression-degraded)
 set_tests_properties(regression.catches_degradation PROPERTIES LABELS regression TIMEOUT 900)
+
+# Every shipped sweep parses and every item's scenario is valid (the sweeps themselves run in
+# scripts/make-reference; their results are in results/reference/sweeps/).
+file(GLOB MINELOOP_SWEEPS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/sweeps/*.yaml)
+list(FILTER MINELOOP_SWEEPS EXCLUDE REGEX "/base\\.yaml$")
+foreach(sweep ${MINELOOP_SWEEPS})
+  get_filename_component(name ${sweep} NAME_WE)
+  add_test(NAME sweep.valid.${name} COMMAND $<TARGET_FILE:mineloop> sweep ${sweep} --dry-run)
+  set_tests_properties(sweep.valid.${name} PROPERTIES LABELS sweep)
+endforeach()

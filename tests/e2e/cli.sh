@@ -17,7 +17,7 @@ expect_exit() {  # expect_exit CODE OUTDIR ARGS... : exit code, and OUTDIR not c
   [ -z "$out" ] || [ ! -e "$out" ] || { echo "$out was written"; return 1; }
 }
 
-for sub in "" generate run survey scan schema train match; do
+for sub in "" generate run survey scan schema train match report sweep regress; do
   check "--help $sub" expect_exit 0 "" $sub --help
 done
 
@@ -27,6 +27,18 @@ for f in scenario.resolved.yaml plan.json mine.ply map.png summary.json; do
   check "output $f" test -s "$work/a/$f"
 done
 check "no temp files left" bash -c "! ls -A '$work/a' | grep -q tmp"
+# The report of a run: report.md and its figures, drawn from the data under report/.
+check "report.md" test -s "$work/a/report.md"
+for f in map funnel errors_deg3 classifier roc_pr overlay_correct_match overlay_hardest_false_positive; do
+  check "figure $f" test -s "$work/a/figures/$f.png"
+done
+check "report names its figures" grep -q "figures/roc_pr.png" "$work/a/report.md"
+check "report again" expect_exit 0 "" report "$work/a"
+check "report of nothing" expect_exit 2 "" report "$work/nothing"
+mkdir -p "$work/badrep" && cp -r "$work/a/dataset" "$work/a/summary.json" "$work/a/plan.json" "$work/badrep/"
+head -c 300 "$work/a/pairs.csv" >"$work/badrep/pairs.csv"
+check "report of a truncated pairs.csv" expect_exit 2 "$work/badrep/report.md" report "$work/badrep"
+check "report of a truncated pairs.csv writes no data" test ! -e "$work/badrep/report"
 check "rerun" expect_exit 0 "" generate "$default" -o "$work/b" --set matcher.training.mines=0
 for f in scenario.resolved.yaml plan.json mine.ply map.png; do
   check "same seed, same bytes: $f" cmp "$work/a/$f" "$work/b/$f"
