@@ -1,5 +1,6 @@
 #include "apps/dataset.hpp"
 
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -16,6 +17,19 @@ const std::vector<float>& column(const CloudColumns& c, const std::string& name,
   for (std::size_t k = 0; k < c.names.size(); ++k)
     if (c.names[k] == name) return c.columns[k];
   throw InputError(where + ": no field \"" + name + "\"");
+}
+
+/// A pose as poseJson writes it ({x, y, z, roll, pitch, yaw}, ZYX: R = Rz(yaw) Ry(pitch)
+/// Rx(roll)), or InputError.
+Eigen::Isometry3d poseFromJson(const nlohmann::json& j, const std::string& where) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = (Eigen::AngleAxisd(jsonNumber(j, "yaw", where), Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(jsonNumber(j, "pitch", where), Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(jsonNumber(j, "roll", where), Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  T.translation() = Eigen::Vector3d(jsonNumber(j, "x", where), jsonNumber(j, "y", where),
+                                    jsonNumber(j, "z", where));
+  return T;
 }
 
 }  // namespace
@@ -65,12 +79,35 @@ Dataset parseDataset(const FileReader& read, const std::string& source, bool lab
     }
     if (!index_of.emplace(n.id, ds.nodes.size()).second)
       throw InputError(where + ": id " + std::to_string(n.id) + " appears twice");
+    const Eigen::Vector2d node_local = n.position;
     ds.nodes.push_back(std::move(n));
-    const int true_degree =
-        o.contains("truth") && o["truth"].contains("degree") && o["truth"]["degree"].is_number()
-            ? o["truth"]["degree"].get<int>()
-            : 0;
-    ds.truth.degree.push_back(true_degree);
+    Eigen::Vector3d odom = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+    if (o.contains("odom_local")) {
+      const std::string wo = where + ": odom_local";
+      const nlohmann::json& od = o["odom_local"];
+      odom = {jsonNumber(od, "x", wo), jsonNumber(od, "y", wo), jsonNumber(od, "yaw", wo)};
+    }
+    ds.odom_local.push_back(odom);
+    // Truth, for grading only.
+    const nlohmann::json no_truth = nlohmann::json::object();
+    const nlohmann::json& t = o.contains("truth") ? o["truth"] : no_truth;
+    auto truthInt = [&](const char* key, int unknown) {
+      return t.is_object() && t.contains(key) && t[key].is_number() ? t[key].get<int>() : unknown;
+    };
+    ds.truth.degree.push_back(truthInt("degree", 0));
+    ds.truth.junction.push_back(truthInt("junction", -1));
+    if (t.is_object() && t.contains("T_world_vehicle")) {
+      const Eigen::Isometry3d T_world_vehicle =
+          poseFromJson(t["T_world_vehicle"], where + ": truth.T_world_vehicle");
+      ds.truth.T_world_vehicle.push_back(T_world_vehicle);
+      ds.truth.T_world_node.push_back(T_world_vehicle *
+                                      Eigen::Translation3d(node_local.x(), node_local.y(), 0.0));
+    }
+  }
+  ds.truth.poses = ds.truth.T_world_vehicle.size() == ds.nodes.size();
+  if (!ds.truth.poses) {
+    ds.truth.T_world_vehicle.clear();
+    ds.truth.T_world_node.clear();
   }
   ds.provenance = {{"source", source}, {"observations", ds.nodes.size()}};
   if (!labels) return ds;

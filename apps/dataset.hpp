@@ -1,6 +1,7 @@
 #pragma once
 /// Reading a survey's data set back (DIR/dataset/): node records for the matcher from the
 /// sensed fields only, and the truth for grading and training kept apart.
+#include <Eigen/Geometry>
 #include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -17,12 +18,22 @@ struct DatasetTruth {
   bool labelled = false;                   ///< pairs_truth.csv was there
   std::vector<std::vector<char>> correct;  ///< [i][j] by position in `nodes`
   std::vector<int> degree;                 ///< true degree per node (0 when unknown)
+  std::vector<int> junction;               ///< true junction id per node (-1 when unknown)
+  /// True poses, when every observation has truth.T_world_vehicle: the vehicle at the stop,
+  /// and the node frame (the vehicle frame with its origin moved to the detected node,
+  /// T_world_vehicle * Translation(node_local.x, node_local.y, 0), the frame of the 3D scan).
+  bool poses = false;
+  std::vector<Eigen::Isometry3d> T_world_vehicle;
+  std::vector<Eigen::Isometry3d> T_world_node;
 };
 
 struct Dataset {
   std::string source;         ///< where it was read from
   nlohmann::json provenance;  ///< scenario name and seed when known, source, observations
   std::vector<matcher::NodeRecord> nodes;
+  /// Odometry pose at each stop (x [m], y [m], yaw [rad]), sensed but not used by the
+  /// matcher; NaN when observations.json has none.
+  std::vector<Eigen::Vector3d> odom_local;
   DatasetTruth truth;
 };
 

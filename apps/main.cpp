@@ -14,6 +14,7 @@
 #include <chrono>
 
 #include "apps/commands.hpp"
+#include "apps/export.hpp"
 #include "apps/matching.hpp"
 #include "apps/scenario.hpp"
 #include "apps/survey_files.hpp"
@@ -204,6 +205,24 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
   cmd_match->add_option("-o,--out", match_out, "Output directory")->required();
+  std::vector<std::string> export_sets, export_overrides;
+  std::string export_out, export_model;
+  CLI::App* cmd_export = app.add_subcommand(
+      "export",
+      "Write every observation and labelled pair, with the matcher's values, to HDF5 "
+      "(docs/export.md)");
+  cmd_export->add_option("datasets", export_sets, "Labelled data set directories (DIR or DIR/dataset)")
+      ->required();
+  cmd_export->add_option("-o,--out", export_out, "HDF5 file to write (FILE.h5)")->required();
+  cmd_export
+      ->add_option("--model", export_model,
+                   "Model file from `mineloop train` (default: train on the exported data sets, "
+                   "in sample)")
+      ->check(CLI::ExistingFile);
+  cmd_export
+      ->add_option("--set", export_overrides,
+                   "Matcher setting of the in-sample training: --set matcher.key=value (repeatable)")
+      ->allow_extra_args(false);
   CLI::App* cmd_schema =
       app.add_subcommand("schema", "Print every scenario key with type, unit, default and range");
   bool markdown = false;
@@ -234,6 +253,13 @@ int main(int argc, char** argv) {
           mineloop::app::runMatchCommand(match_set, match_model, &report);
       files.commit(match_out);
       std::cout << report << "\nwrote " << match_out << "/{pairs.csv, summary.json, table1.md}\n";
+      return 0;
+    }
+    if (*cmd_export) {
+      std::string report;
+      mineloop::app::runExportCommand(export_sets, export_out, export_model, export_overrides,
+                                      &report);
+      std::cout << report << "\nwrote " << export_out << "\n";
       return 0;
     }
     if (*cmd_survey) return survey(survey_opts, false);
