@@ -75,6 +75,14 @@ MatcherConfig matcherConfig(const MatcherScenario& sc) {
   return c;
 }
 
+MatcherConfig matcherConfigFromOverrides(const std::vector<std::string>& overrides) {
+  for (const std::string& o : overrides) {
+    if (o.rfind("matcher.", 0) != 0)
+      throw InputError("--set " + o + ": only matcher.* keys apply to training");
+  }
+  return matcherConfig(parseScenario("{}", "--set", overrides).matcher);
+}
+
 nlohmann::json modelJson(const matcher::TrainingResult& result, const MatcherConfig& c,
                          const nlohmann::json& provenance) {
   nlohmann::json j;
@@ -332,16 +340,12 @@ std::size_t countCorrect(const Dataset& ds) {
 
 OutputSet runTrainCommand(const std::vector<std::string>& paths, const std::string& out_file,
                           const std::vector<std::string>& overrides, std::string* report) {
-  for (const std::string& o : overrides) {
-    if (o.rfind("matcher.", 0) != 0)
-      throw InputError("--set " + o + ": only matcher.* keys apply to training");
-  }
-  const Scenario settings = parseScenario("{}", "--set", overrides);
+  const MatcherConfig config = matcherConfigFromOverrides(overrides);
   std::vector<Dataset> sets;
   for (const std::string& p : paths) sets.push_back(loadDataset(p, true));
   std::vector<const Dataset*> ptrs;
   for (const Dataset& d : sets) ptrs.push_back(&d);
-  const TrainRun run = trainOn(ptrs, matcherConfig(settings.matcher));
+  const TrainRun run = trainOn(ptrs, config);
   OutputSet files;
   files.add(std::filesystem::path(out_file).filename().string(), run.model.dump(2) + "\n");
   if (report) {

@@ -23,6 +23,10 @@ struct MatcherConfig {
 /// The matcher's settings a scenario implies.
 MatcherConfig matcherConfig(const MatcherScenario& scenario);
 
+/// The default scenario's matcher settings with `matcher.*` overrides (key=value); InputError
+/// for any other key.
+MatcherConfig matcherConfigFromOverrides(const std::vector<std::string>& overrides);
+
 /// model.json: settings, per-degree thresholds and classifiers, and the training data's
 /// provenance.
 nlohmann::json modelJson(const matcher::TrainingResult& result, const MatcherConfig& config,
