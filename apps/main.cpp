@@ -211,7 +211,8 @@ int main(int argc, char** argv) {
       "export",
       "Write every observation and labelled pair, with the matcher's values, to HDF5 "
       "(docs/export.md)");
-  cmd_export->add_option("datasets", export_sets, "Labelled data set directories (DIR or DIR/dataset)")
+  cmd_export
+      ->add_option("datasets", export_sets, "Labelled data set directories (DIR or DIR/dataset)")
       ->required();
   cmd_export->add_option("-o,--out", export_out, "HDF5 file to write (FILE.h5)")->required();
   cmd_export
@@ -220,8 +221,9 @@ int main(int argc, char** argv) {
                    "in sample)")
       ->check(CLI::ExistingFile);
   cmd_export
-      ->add_option("--set", export_overrides,
-                   "Matcher setting of the in-sample training: --set matcher.key=value (repeatable)")
+      ->add_option(
+          "--set", export_overrides,
+          "Matcher setting of the in-sample training: --set matcher.key=value (repeatable)")
       ->allow_extra_args(false);
   CLI::App* cmd_schema =
       app.add_subcommand("schema", "Print every scenario key with type, unit, default and range");
