@@ -299,7 +299,7 @@ void writePairs(const Writer& w, hid_t parent, const Dataset& ds,
   const std::size_t p = n > 0 ? n * (n - 1) : 0;
   if (results.size() != p) throw std::logic_error("export: pair results do not match the nodes");
   std::vector<std::int32_t> pi, pj;
-  std::vector<std::int8_t> truth, stage, status2d, status3d;
+  std::vector<std::int8_t> truth, stage, status2d, status3d, has2d, has3d;
   std::vector<double> errors, xi2d, xi3d, probability;
   std::vector<Eigen::Isometry3d> T_truth, T_matcher;
   T_truth.reserve(p);
@@ -316,8 +316,14 @@ void writePairs(const Writer& w, hid_t parent, const Dataset& ds,
       truth.push_back(ds.truth.correct[i][j] ? 1 : 0);
       T_truth.push_back(truthTransform(ds.truth, i, j));
       stage.push_back(static_cast<std::int8_t>(r.stage));
-      status2d.push_back(r.has2d ? static_cast<std::int8_t>(r.status2d) : -1);
-      status3d.push_back(r.has3d ? static_cast<std::int8_t>(r.status3d) : -1);
+      // The TrICP status of every alignment that ran (the 2D one from the mse2d stage on, the
+      // 3D one from the classifier on), failed ones included; -1: not run.
+      status2d.push_back(r.stage >= matcher::Stage::kMse2d ? static_cast<std::int8_t>(r.status2d)
+                                                           : -1);
+      status3d.push_back(
+          r.stage >= matcher::Stage::kClassifier ? static_cast<std::int8_t>(r.status3d) : -1);
+      has2d.push_back(r.has2d ? 1 : 0);
+      has3d.push_back(r.has3d ? 1 : 0);
       for (int e = 0; e < matcher::kErrorElements; ++e) errors.push_back(r.errors(e));
       xi2d.push_back(r.xi2d);
       xi3d.push_back(r.xi3d);
@@ -335,6 +341,8 @@ void writePairs(const Writer& w, hid_t parent, const Dataset& ds,
     Handle s(w.check(H5Dopen2(g.get(), "stage", H5P_DEFAULT), "dataset stage"), H5Dclose);
     w.attribute(s.get(), "names", stageNames());
   }
+  w.array(g.get(), "has2d", has2d, {p});
+  w.array(g.get(), "has3d", has3d, {p});
   w.array(g.get(), "status2d", status2d, {p});
   w.array(g.get(), "status3d", status3d, {p});
   for (const char* name : {"status2d", "status3d"}) {
