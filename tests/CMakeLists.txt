@@ -12,3 +12,8 @@ gtest_discover_tests(mineloop_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 add_test(NAME e2e.cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/cli.sh $<TARGET_FILE:mineloop>
          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/e2e-out)
 set_tests_properties(e2e.cli PROPERTIES LABELS e2e TIMEOUT 3000)
+
+# The HDF5 export read back in Python (h5py + numpy): shapes, labels, transforms, bad input.
+add_test(NAME export.roundtrip COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/export/roundtrip.sh
+         $<TARGET_FILE:mineloop> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/export-out)
+set_tests_properties(export.roundtrip PROPERTIES LABELS export TIMEOUT 600)
