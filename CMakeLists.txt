@@ -31,6 +31,7 @@ find_package(nlohmann_json 3.11 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PNG REQUIRED)
 find_package(MPI REQUIRED COMPONENTS C)   # Open MPI: sweeps across machines
+find_package(HDF5 REQUIRED COMPONENTS C)  # the training-data export (apps/export.cpp)
 if(MINELOOP_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()

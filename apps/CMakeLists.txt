@@ -13,11 +13,12 @@ add_library(mineloop_app
   regress.cpp
   sweep.cpp
   mpi.cpp          # the only file that includes MPI
+  export.cpp       # the only file that includes HDF5
 )
 target_link_libraries(mineloop_app
   PUBLIC mineloop_worldgen mineloop_sensors mineloop_robot mineloop_matcher mineloop_results
          nlohmann_json::nlohmann_json
-  PRIVATE mineloop_warnings yaml-cpp TBB::tbb MPI::MPI_C)
+  PRIVATE mineloop_warnings yaml-cpp TBB::tbb MPI::MPI_C HDF5::HDF5)
 
 add_executable(mineloop main.cpp)
 target_link_libraries(mineloop PRIVATE mineloop_app mineloop_warnings CLI11::CLI11)

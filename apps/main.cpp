@@ -15,6 +15,7 @@
 
 #include "apps/commands.hpp"
 #include "apps/format.hpp"
+#include "apps/export.hpp"
 #include "apps/matching.hpp"
 #include "apps/mpi.hpp"
 #include "apps/regress.hpp"
@@ -352,6 +353,26 @@ int main(int argc, char** argv) {
   CLI::App* cmd_report = app.add_subcommand(
       "report", "Write DIR/report.md and its figures from the output of `mineloop run`");
   cmd_report->add_option("dir", report_dir, "Output directory of `mineloop run`")->required();
+  std::vector<std::string> export_sets, export_overrides;
+  std::string export_out, export_model;
+  CLI::App* cmd_export = app.add_subcommand(
+      "export",
+      "Write every observation and labelled pair, with the matcher's values, to HDF5 "
+      "(docs/export.md)");
+  cmd_export
+      ->add_option("datasets", export_sets, "Labelled data set directories (DIR or DIR/dataset)")
+      ->required();
+  cmd_export->add_option("-o,--out", export_out, "HDF5 file to write (FILE.h5)")->required();
+  cmd_export
+      ->add_option("--model", export_model,
+                   "Model file from `mineloop train` (default: train on the exported data sets, "
+                   "in sample)")
+      ->check(CLI::ExistingFile);
+  cmd_export
+      ->add_option(
+          "--set", export_overrides,
+          "Matcher setting of the in-sample training: --set matcher.key=value (repeatable)")
+      ->allow_extra_args(false);
   CLI::App* cmd_schema =
       app.add_subcommand("schema", "Print every scenario key with type, unit, default and range");
   bool markdown = false;
@@ -391,6 +412,13 @@ int main(int argc, char** argv) {
       return sweep(sweep_opts);
     }
     if (*cmd_regress) return regress(regress_opts);
+    if (*cmd_export) {
+      std::string report;
+      mineloop::app::runExportCommand(export_sets, export_out, export_model, export_overrides,
+                                      &report);
+      std::cout << report << "\nwrote " << export_out << "\n";
+      return 0;
+    }
     if (*cmd_survey) return survey(survey_opts, false);
     if (*cmd_scan) return scan(scan_opts, pose);
     if (*cmd_schema) {

@@ -43,3 +43,8 @@ foreach(sweep ${MINELOOP_SWEEPS})
   add_test(NAME sweep.valid.${name} COMMAND $<TARGET_FILE:mineloop> sweep ${sweep} --dry-run)
   set_tests_properties(sweep.valid.${name} PROPERTIES LABELS sweep)
 endforeach()
+
+# The HDF5 export read back in Python (h5py + numpy): shapes, labels, transforms, bad input.
+add_test(NAME export.roundtrip COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/export/roundtrip.sh
+         $<TARGET_FILE:mineloop> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/export-out)
+set_tests_properties(export.roundtrip PROPERTIES LABELS export TIMEOUT 600)

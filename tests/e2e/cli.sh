@@ -17,7 +17,7 @@ expect_exit() {  # expect_exit CODE OUTDIR ARGS... : exit code, and OUTDIR not c
   [ -z "$out" ] || [ ! -e "$out" ] || { echo "$out was written"; return 1; }
 }
 
-for sub in "" generate run survey scan schema train match report sweep regress; do
+for sub in "" generate run survey scan schema train match report sweep regress export; do
   check "--help $sub" expect_exit 0 "" $sub --help
 done
 
