@@ -14,7 +14,7 @@ build: deps
 
 demo: build
 	@build/bin/mineloop run scenarios/default.yaml -o out/default
-	@echo "demo: output written to out/default (open out/default/map.png and out/default/survey.png)"
+	@echo "demo: output written to out/default (open out/default/report.md: the figures are in out/default/figures/)"
 
 test: build test-sanitize
 	@ctest --preset release -j $(JOBS)

@@ -22,14 +22,9 @@ const std::vector<float>& column(const CloudColumns& c, const std::string& name,
 /// A pose as poseJson writes it ({x, y, z, roll, pitch, yaw}, ZYX: R = Rz(yaw) Ry(pitch)
 /// Rx(roll)), or InputError.
 Eigen::Isometry3d poseFromJson(const nlohmann::json& j, const std::string& where) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = (Eigen::AngleAxisd(jsonNumber(j, "yaw", where), Eigen::Vector3d::UnitZ()) *
-                Eigen::AngleAxisd(jsonNumber(j, "pitch", where), Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(jsonNumber(j, "roll", where), Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
-  T.translation() = Eigen::Vector3d(jsonNumber(j, "x", where), jsonNumber(j, "y", where),
-                                    jsonNumber(j, "z", where));
-  return T;
+  return poseFromXyzRpy(jsonNumber(j, "x", where), jsonNumber(j, "y", where),
+                        jsonNumber(j, "z", where), jsonNumber(j, "roll", where),
+                        jsonNumber(j, "pitch", where), jsonNumber(j, "yaw", where));
 }
 
 }  // namespace

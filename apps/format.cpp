@@ -29,6 +29,17 @@ Eigen::Vector3d rpy(const Eigen::Matrix3d& R) {
   return {roll, pitch, yaw};
 }
 
+Eigen::Isometry3d poseFromXyzRpy(double x, double y, double z, double roll, double pitch,
+                                 double yaw) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  T.translation() = Eigen::Vector3d(x, y, z);
+  return T;
+}
+
 nlohmann::json poseJson(const Eigen::Isometry3d& T) {
   const Eigen::Vector3d a = rpy(T.linear());
   const Eigen::Vector3d t = T.translation();

@@ -16,6 +16,11 @@ double median(std::vector<double> v);
 /// Roll, pitch, yaw (ZYX) of a rotation [rad].
 Eigen::Vector3d rpy(const Eigen::Matrix3d& R);
 
+/// The pose of a translation and roll, pitch, yaw (ZYX: R = Rz(yaw) Ry(pitch) Rx(roll)), the
+/// inverse of rpy() [m, rad].
+Eigen::Isometry3d poseFromXyzRpy(double x, double y, double z, double roll, double pitch,
+                                 double yaw);
+
 /// {x, y, z, roll, pitch, yaw} of a pose [m, rad].
 nlohmann::json poseJson(const Eigen::Isometry3d& T);
 

@@ -65,16 +65,6 @@ double number(const std::string& s, const std::string& where) {
   return v;
 }
 
-Eigen::Isometry3d fromXyzRpy(double x, double y, double z, double roll, double pitch, double yaw) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
-                Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
-  T.translation() = Eigen::Vector3d(x, y, z);
-  return T;
-}
-
 struct PairsFile {
   std::vector<PairResult> pairs;
   std::vector<bool> truth;
@@ -105,7 +95,7 @@ PairsFile readPairs(const std::filesystem::path& path) {
     p.probability = number(r[10], at);
     double v[6];
     for (int k = 0; k < 6; ++k) v[k] = number(r[13 + k], at);
-    p.T_target_source = fromXyzRpy(v[0], v[1], v[2], v[3], v[4], v[5]);
+    p.T_target_source = poseFromXyzRpy(v[0], v[1], v[2], v[3], v[4], v[5]);
     f.pairs.push_back(p);
   }
   return f;

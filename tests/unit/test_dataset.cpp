@@ -12,13 +12,7 @@ namespace mineloop::app {
 namespace {
 
 Eigen::Isometry3d pose(double x, double y, double z, double roll, double pitch, double yaw) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
-                Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
-  T.translation() = Eigen::Vector3d(x, y, z);
-  return T;
+  return poseFromXyzRpy(x, y, z, roll, pitch, yaw);
 }
 
 /// A data set of observations with the given true poses and node positions, written as a
