@@ -36,11 +36,12 @@ double PathFollower::distanceTo(const Vec2& p) const {
 }
 
 bool PathFollower::arrived(double speed) const {
-  return remaining() < s_.stop_tolerance && std::abs(speed) < 0.05;
+  return (blocked_at_end_ || remaining() < s_.stop_tolerance) && std::abs(speed) < 0.05;
 }
 
 ControlCommand PathFollower::update(const Eigen::Isometry3d& T_world_vehicle, double speed,
                                     double max_curvature, double dt) {
+  if (blocked_at_end_) return {0.0, 0.0, 1.0};
   if (recovering_ > 0.0) {
     recovering_ -= dt;
     return {-last_steer_, -0.5, 0.0};
@@ -94,6 +95,12 @@ ControlCommand PathFollower::update(const Eigen::Isometry3d& T_world_vehicle, do
     cmd.brake = std::clamp(-error, 0.0, 1.0);
   }
   pushing_ = cmd.throttle > 0.3 && std::abs(speed) < 0.03 ? pushing_ + dt : 0.0;
+  if (pushing_ > s_.stuck_time && remaining() < s_.blocked_stop_distance) {
+    // Blocked on the last stretch (a steep rubble pile on the stop): backing off and trying
+    // again would meet the same pile, so the vehicle stops where it is.
+    blocked_at_end_ = true;
+    return {0.0, 0.0, 1.0};
+  }
   if (pushing_ > s_.stuck_time) {
     pushing_ = 0.0;
     recovering_ = s_.recovery_time;

@@ -20,6 +20,9 @@ struct ControllerSettings {
   double stop_tolerance = 0.2;  ///< [m] arrived when this close to the end and at rest
   double stuck_time = 2.0;      ///< [s] pushing without moving this long starts a recovery
   double recovery_time = 2.5;   ///< [s] backing up with the wheels turned the other way
+  /// [m] a vehicle blocked this close to the end (a rubble pile on the stop) stops there
+  /// instead of backing off: arrived, short of the end
+  double blocked_stop_distance = 0.75;
 };
 
 struct ControlCommand {
@@ -35,6 +38,7 @@ class PathFollower {
   ControlCommand update(const Eigen::Isometry3d& T_world_vehicle, double speed,
                         double max_curvature, double dt);
   int recoveries() const { return recoveries_; }  ///< times the vehicle backed off an obstacle
+  bool blockedAtEnd() const { return blocked_at_end_; }     ///< stopped short of the end
   double remaining() const { return length_ - progress_; }  ///< [m] along the path
   double progress() const { return progress_; }             ///< [m] along the path
   double length() const { return length_; }
@@ -49,6 +53,7 @@ class PathFollower {
   double length_ = 0.0, progress_ = 0.0;
   double pushing_ = 0.0, recovering_ = 0.0, last_steer_ = 0.0;
   int recoveries_ = 0;
+  bool blocked_at_end_ = false;
   ControllerSettings s_;
 };
 

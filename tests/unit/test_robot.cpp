@@ -9,6 +9,7 @@
 
 #include "apps/commands.hpp"
 #include "apps/survey_files.hpp"
+#include "robot/controller.hpp"
 #include "robot/node_detection.hpp"
 #include "robot/odometry.hpp"
 #include "robot/route.hpp"
@@ -78,6 +79,32 @@ TEST(Odometry, IntegratesACircleExactlyWithoutNoise) {
 
 app::Scenario bruceton(const std::vector<std::string>& sets = {}) {
   return app::loadScenarioFile(MINELOOP_SOURCE_DIR "/scenarios/bruceton.yaml", sets, std::nullopt);
+}
+
+/// Pushes at rest at `at` metres along a straight 10 m path for 5 s (a blocked vehicle).
+mineloop::robot::PathFollower blockedAt(double at) {
+  using namespace mineloop::robot;
+  PathFollower f({{0.0, 0.0}, {10.0, 0.0}}, ControllerSettings{});
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(at, 0.0, 0.0);
+  for (int k = 0; k < 250; ++k) f.update(T, 0.0, 0.3, 0.02);
+  return f;
+}
+
+TEST(PathFollower, BlockedOnTheLastStretchStopsThereInsteadOfBackingOff) {
+  // 0.3 m before the end (a rubble pile on the stop): arrived, short of the end, braking.
+  auto near = blockedAt(9.7);
+  EXPECT_TRUE(near.blockedAtEnd());
+  EXPECT_TRUE(near.arrived(0.0));
+  EXPECT_EQ(near.recoveries(), 0);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(9.7, 0.0, 0.0);
+  EXPECT_EQ(near.update(T, 0.0, 0.3, 0.02).brake, 1.0);
+  // Mid-path the same block is a recovery: back off and try again, not arrived.
+  auto mid = blockedAt(5.0);
+  EXPECT_FALSE(mid.blockedAtEnd());
+  EXPECT_FALSE(mid.arrived(0.0));
+  EXPECT_GE(mid.recoveries(), 1);
 }
 
 TEST(Route, ArrivesAtEveryJunctionOnceFromEachCorridorWithoutUTurns) {
