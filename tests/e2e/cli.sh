@@ -4,18 +4,7 @@
 set -u
 bin=$1 src=$2 work=$3
 rm -rf "$work" && mkdir -p "$work"
-fails=0 passes=0
-check() {  # check NAME COMMAND...
-  local name=$1; shift
-  if "$@"; then passes=$((passes + 1)); else echo "FAIL: $name"; fails=$((fails + 1)); fi
-}
-expect_exit() {  # expect_exit CODE OUTDIR ARGS... : exit code, and OUTDIR not created
-  local want=$1 out=$2; shift 2
-  "$bin" "$@" >"$work/last.out" 2>"$work/last.err"
-  local got=$?
-  [ "$got" -eq "$want" ] || { echo "exit $got, wanted $want: $*"; cat "$work/last.err"; return 1; }
-  [ -z "$out" ] || [ ! -e "$out" ] || { echo "$out was written"; return 1; }
-}
+. "$(dirname "$0")/../checks.sh"
 
 for sub in "" generate run survey scan schema train match report sweep regress export; do
   check "--help $sub" expect_exit 0 "" $sub --help
@@ -171,5 +160,4 @@ check "scan zero sigma ok" expect_exit 0 "" scan "$default" --pose 20,2.75,90 -o
 check "scan negative sigma" expect_exit 2 "$work/bad-sigma" scan "$default" --pose 20,2.75,0 -o "$work/bad-sigma" --set sensor.range_sigma=-0.01
 check "scan bad step" expect_exit 2 "$work/bad-step" scan "$default" --pose 20,2.75,0 -o "$work/bad-step" --set sensor.angular_step_deg=0.3
 
-echo "$passes passed, $fails failed"
-[ "$fails" -eq 0 ]
+finish

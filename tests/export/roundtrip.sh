@@ -7,18 +7,7 @@ set -u
 bin=$1 src=$2 work=$3
 py=/usr/bin/python3  # Debian's, with h5py and numpy
 rm -rf "$work" && mkdir -p "$work"
-fails=0 passes=0
-check() {  # check NAME COMMAND...
-  local name=$1; shift
-  if "$@"; then passes=$((passes + 1)); else echo "FAIL: $name"; fails=$((fails + 1)); fi
-}
-expect_exit() {  # expect_exit CODE FILE ARGS... : exit code, and FILE not written
-  local want=$1 out=$2; shift 2
-  "$bin" "$@" >"$work/last.out" 2>"$work/last.err"
-  local got=$?
-  [ "$got" -eq "$want" ] || { echo "exit $got, wanted $want: $*"; cat "$work/last.err"; return 1; }
-  [ -z "$out" ] || [ ! -e "$out" ] || { echo "$out was written"; return 1; }
-}
+. "$(dirname "$0")/../checks.sh"
 no_temp_files() { ! find "$work" -name '*.tmp' | grep -q .; }
 
 check "survey" expect_exit 0 "" survey "$src/scenarios/default.yaml" -o "$work/survey"
@@ -70,5 +59,4 @@ check "non-matcher --set" expect_exit 2 "$work/bad5.h5" \
   export "$work/survey" -o "$work/bad5.h5" --set mine.cols=3
 check "no temporary file left after errors" no_temp_files
 
-echo "$passes passed, $fails failed"
-[ "$fails" -eq 0 ]
+finish
