@@ -29,16 +29,18 @@ Eigen::Isometry3d poseFromJson(const nlohmann::json& j, const std::string& where
 
 }  // namespace
 
+std::size_t correctPairs(const DatasetTruth& truth) {
+  std::size_t c = 0;
+  for (const auto& row : truth.correct)
+    for (const char v : row) c += v != 0;
+  return c;
+}
+
 Dataset parseDataset(const FileReader& read, const std::string& source, bool labels) {
   Dataset ds;
   ds.source = source;
   const std::string obs_name = source + "/observations.json";
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(read("observations.json"));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(obs_name + ": not valid JSON (" + e.what() + ")");
-  }
+  const nlohmann::json doc = parseJson(read("observations.json"), obs_name);
   const std::string format = jsonString(doc, "format", obs_name);
   if (format != "mineloop.observations/1")
     throw InputError(obs_name + ": unknown format \"" + format + "\"");

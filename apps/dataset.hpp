@@ -27,6 +27,9 @@ struct DatasetTruth {
   std::vector<Eigen::Isometry3d> T_world_node;
 };
 
+/// Ordered pairs of the same junction (0 when unlabelled).
+std::size_t correctPairs(const DatasetTruth& truth);
+
 struct Dataset {
   std::string source;         ///< where it was read from
   nlohmann::json provenance;  ///< scenario name and seed when known, source, observations

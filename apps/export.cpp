@@ -377,10 +377,6 @@ void checkWritable(const std::filesystem::path& file) {
     throw InputError("cannot write " + file.string() + ": " + dir.string() + " is not writable");
 }
 
-double secondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
 std::string exportImage(const std::vector<ExportedSet>& sets, const ExportModel& model,
                         const std::string& file) {
   for (const ExportedSet& s : sets) {
@@ -476,7 +472,7 @@ void runExportCommand(const std::vector<std::string>& paths, const std::string& 
     info = {"in_sample", "", tr.model};
     train_seconds = tr.seconds;
   } else {
-    info = {"given", model_file, nlohmann::json::parse(model_text)};
+    info = {"given", model_file, parseJson(model_text, model_file)};
   }
   auto t1 = std::chrono::steady_clock::now();
   std::vector<MatchRun> runs;
@@ -492,8 +488,7 @@ void runExportCommand(const std::vector<std::string>& paths, const std::string& 
     for (std::size_t k = 0; k < sets.size(); ++k) {
       observations += sets[k].nodes.size();
       pairs += runs[k].pairs.size();
-      for (const auto& row : sets[k].truth.correct)
-        for (char c : row) correct += c != 0;
+      correct += correctPairs(sets[k].truth);
     }
     std::ostringstream r;
     r << "exported " << sets.size() << " data set(s): " << observations << " observations, "

@@ -15,6 +15,10 @@ std::string fixed(double v, int digits) {
   return buf;
 }
 
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -45,6 +49,14 @@ nlohmann::json poseJson(const Eigen::Isometry3d& T) {
   const Eigen::Vector3d t = T.translation();
   return {{"x", t.x()},    {"y", t.y()},     {"z", t.z()},
           {"roll", a.x()}, {"pitch", a.y()}, {"yaw", a.z()}};
+}
+
+nlohmann::json parseJson(const std::string& text, const std::string& where) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(where + ": not valid JSON (" + e.what() + ")");
+  }
 }
 
 const nlohmann::json& jsonField(const nlohmann::json& j, const char* key,

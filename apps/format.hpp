@@ -1,6 +1,7 @@
 #pragma once
-/// Small formatting helpers shared by the files the app layer writes.
+/// Small helpers shared by the app layer: number formatting, poses, JSON fields, wall time.
 #include <Eigen/Geometry>
+#include <chrono>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -9,6 +10,9 @@ namespace mineloop::app {
 
 /// `v` with `digits` decimals.
 std::string fixed(double v, int digits = 4);
+
+/// Wall time since t0 [s].
+double secondsSince(std::chrono::steady_clock::time_point t0);
 
 /// Median of the values (0 when empty).
 double median(std::vector<double> v);
@@ -23,6 +27,9 @@ Eigen::Isometry3d poseFromXyzRpy(double x, double y, double z, double roll, doub
 
 /// {x, y, z, roll, pitch, yaw} of a pose [m, rad].
 nlohmann::json poseJson(const Eigen::Isometry3d& T);
+
+/// `text` parsed as JSON, or InputError "`where`: not valid JSON (...)".
+nlohmann::json parseJson(const std::string& text, const std::string& where);
 
 /// j[key], or InputError "`where`: missing "key"".
 const nlohmann::json& jsonField(const nlohmann::json& j, const char* key, const std::string& where);

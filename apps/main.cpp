@@ -14,8 +14,8 @@
 #include <chrono>
 
 #include "apps/commands.hpp"
-#include "apps/format.hpp"
 #include "apps/export.hpp"
+#include "apps/format.hpp"
 #include "apps/matching.hpp"
 #include "apps/mpi.hpp"
 #include "apps/regress.hpp"
@@ -222,7 +222,7 @@ int sweep(const SweepOptions& o) {
   code = mpi.maxOver(code);  // every rank has finished its share here
   if (code != 0) return code;
   if (mpi.rank() != 0) return 0;
-  const std::vector<int> missing = missingItems(items, o.out_dir);
+  const std::vector<int> missing = mergeSweep(spec, items, o.out_dir);
   std::cout << who << "sweep '" << spec.name << "': " << items.size() << " items, "
             << progress.to_run << " run here, " << progress.already_done << " already finished\n";
   if (!missing.empty()) {
@@ -231,7 +231,6 @@ int sweep(const SweepOptions& o) {
                  "again without --shard to finish and merge\n";
     return 0;
   }
-  mergeSweep(spec, items, o.out_dir);
   runPlotScript("plot_sweep.py", o.out_dir);
   std::cout << "wrote " << o.out_dir << "/{sweep.csv, sweep.json, sweep.png, sweep.md, "
             << "sweep_timing.csv}\n";

@@ -21,10 +21,6 @@ const char* const kFunnelNames[kFunnelStages] = {"original", "degree", "radius",
 const int kPaperIncorrect[kFunnelStages] = {1962, 1002, 588, 173, 23};
 const int kPaperCorrect[kFunnelStages] = {108, 108, 108, 108, 108};
 
-double secondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
 /// Does a pair that stopped at `stage` remain after funnel row `row`?
 bool remains(Stage stage, int row) {
   switch (row) {
@@ -143,12 +139,7 @@ nlohmann::json modelJson(const matcher::TrainingResult& result, const MatcherCon
 }
 
 LoadedModel modelFromJson(const std::string& text, const std::string& source) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(source + ": not valid JSON (" + e.what() + ")");
-  }
+  const nlohmann::json j = parseJson(text, source);
   if (!j.is_object() || j.value("format", "") != "mineloop.model/1")
     throw InputError(source + ": not a mineloop model (format mineloop.model/1)");
   LoadedModel out;
@@ -334,13 +325,6 @@ nlohmann::json timingJson(const MatchRun& m, double train_seconds) {
            m.prepare_seconds + m.timing.topological + m.timing.mse2d + m.timing.classifier}};
 }
 
-std::size_t countCorrect(const Dataset& ds) {
-  std::size_t c = 0;
-  for (const auto& row : ds.truth.correct)
-    for (char v : row) c += v != 0;
-  return c;
-}
-
 }  // namespace
 
 OutputSet runTrainCommand(const std::vector<std::string>& paths, const std::string& out_file,
@@ -376,7 +360,7 @@ OutputSet runMatchCommand(const std::string& dataset, const std::string& model_f
   summary["observations"] = ds.nodes.size();
   summary["pairs"] = m.pairs.size();
   summary["labelled"] = ds.truth.labelled;
-  summary["correct_pairs"] = countCorrect(ds);
+  summary["correct_pairs"] = correctPairs(ds.truth);
   summary["model_protocol"] = {{"funnel", m.funnel}, {"per_degree", m.per_degree}};
   summary["timing_s"] = timingJson(m, 0.0);
   OutputSet files;
@@ -439,7 +423,7 @@ RunAll runAllCommand(const Scenario& scenario,
   run.summary["observations"] = test_set.nodes.size();
   run.summary["pairs"] =
       test_set.nodes.size() * (test_set.nodes.size() - (test_set.nodes.empty() ? 0 : 1));
-  run.summary["correct_pairs"] = countCorrect(test_set);
+  run.summary["correct_pairs"] = correctPairs(test_set.truth);
   auto protocol = [&](const std::string& name, const std::vector<const Dataset*>& sets,
                       const std::string& model_file, const std::string& pairs_file) {
     const TrainRun tr = trainOn(sets, config);

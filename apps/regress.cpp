@@ -44,11 +44,7 @@ nlohmann::json referenceJson(const nlohmann::json& summary, const std::string& w
 nlohmann::json readSummary(const std::filesystem::path& dir_or_file) {
   const std::filesystem::path path =
       std::filesystem::is_directory(dir_or_file) ? dir_or_file / "summary.json" : dir_or_file;
-  try {
-    return nlohmann::json::parse(readFile(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path.string() + ": not valid JSON (" + e.what() + ")");
-  }
+  return parseJson(readFile(path), path.string());
 }
 
 }  // namespace mineloop::app

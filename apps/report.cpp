@@ -25,12 +25,8 @@ namespace {
 using matcher::PairResult;
 using matcher::Stage;
 
-nlohmann::json parseJson(const std::filesystem::path& path) {
-  try {
-    return nlohmann::json::parse(readFile(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path.string() + ": not valid JSON (" + e.what() + ")");
-  }
+nlohmann::json readJson(const std::filesystem::path& path) {
+  return parseJson(readFile(path), path.string());
 }
 
 /// Splits a CSV text into rows of fields; the header row must be `header`.
@@ -269,7 +265,7 @@ void addOverlays(const std::string& protocol, const PairsFile& f, const Dataset&
 
 OutputSet reportData(const std::filesystem::path& dir) {
   OutputSet files;
-  const nlohmann::json summary = parseJson(dir / "summary.json");
+  const nlohmann::json summary = readJson(dir / "summary.json");
   if (!summary.contains("held_out") && !summary.contains("in_sample"))
     throw InputError((dir / "summary.json").string() +
                      ": no matching results (run `mineloop run` first)");
@@ -278,7 +274,7 @@ OutputSet reportData(const std::filesystem::path& dir) {
   Eigen::Isometry2d T_world_odom = Eigen::Isometry2d::Identity();
   files.add("report/track.csv", trackCsv(dir / "dataset/trajectory.csv", &T_world_odom));
   const std::filesystem::path obs_path = dir / "dataset/observations.json";
-  const nlohmann::json observations = parseJson(obs_path);
+  const nlohmann::json observations = readJson(obs_path);
   files.add("report/nodes.csv", nodesCsv(observations, T_world_odom, obs_path.string()));
 
   const Dataset dataset = loadDataset(dir / "dataset", true);

@@ -45,7 +45,7 @@ SurveyStage runSurveyStage(const Scenario& scenario, const worldgen::Mine& mine,
   SurveyStage stage;
   const auto t0 = std::chrono::steady_clock::now();
   stage.survey = robot::runSurvey(mine, surveySettings(scenario), scenario.seed, progress);
-  stage.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  stage.wall_time = secondsSince(t0);
   const robot::SurveyResult& r = stage.survey;
 
   // observations.json: sensed fields at the top level, truth under its own key.

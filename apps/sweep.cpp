@@ -6,7 +6,6 @@
 
 #include <chrono>
 #include <cstdio>
-#include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -49,50 +48,49 @@ std::vector<std::string> header(const SweepSpec& spec) {
   return h;
 }
 
-/// The sweep.csv row of a finished item; `summary` is null when the pipeline failed.
+/// The sweep.csv row of a finished item; `summary` is null when the pipeline failed (every
+/// result cell is then empty).
 std::vector<std::string> row(const SweepItem& item, const nlohmann::json& summary,
                              const std::string& status) {
   std::vector<std::string> r{std::to_string(item.index), std::to_string(item.point),
                              std::to_string(item.seed_index), std::to_string(item.seed)};
   r.insert(r.end(), item.values.begin(), item.values.end());
   r.push_back(status);
-  const auto num = [&](const nlohmann::json& j, const char* key, int digits) {
-    return j.contains(key) && j[key].is_number() ? fixed(j[key].get<double>(), digits)
-                                                 : std::string();
+  constexpr std::size_t kResultColumns = 6 + 2 * 5 * 2 + 2 * 2;  // after status, as in header()
+  if (!summary.is_object()) {
+    r.resize(r.size() + kResultColumns);
+    return r;
+  }
+  const auto count = [](const nlohmann::json& j, const char* key) {
+    return std::to_string(j.at(key).get<int>());
   };
-  const nlohmann::json det = summary.is_object() && summary.contains("detection")
-                                 ? summary["detection"]
-                                 : nlohmann::json::object();
-  r.push_back(summary.is_object() ? std::to_string(summary.value("observations", 0)) : "");
-  r.push_back(summary.is_object() ? std::to_string(summary.value("pairs", 0)) : "");
-  r.push_back(summary.is_object() ? std::to_string(summary.value("correct_pairs", 0)) : "");
-  r.push_back(num(det, "degree_accuracy", 4));
-  r.push_back(num(det, "position_error_median_m", 4));
-  r.push_back(num(det, "radius_error_median_m", 4));
-  std::map<std::string, std::pair<std::string, std::string>> last;  // protocol -> classifier
+  const nlohmann::json& det = summary.at("detection");
+  r.push_back(count(summary, "observations"));
+  r.push_back(count(summary, "pairs"));
+  r.push_back(count(summary, "correct_pairs"));
+  for (const char* key : {"degree_accuracy", "position_error_median_m", "radius_error_median_m"})
+    r.push_back(det.contains(key) && det[key].is_number() ? fixed(det[key].get<double>(), 4)
+                                                          : std::string());
+  const int correct_pairs = summary.at("correct_pairs").get<int>();
+  std::vector<std::string> after_classifier;  // recall and false positives per protocol
   for (const char* p : kProtocols) {
-    const bool has = summary.is_object() && summary.contains(p);
-    for (int s = 0; s < 5; ++s) {
-      std::string c, i;
-      if (has) {
-        for (const auto& f : summary[p]["funnel"])
-          if (f["stage"] == kStages[s]) {
-            c = std::to_string(f["correct"].get<int>());
-            i = std::to_string(f["incorrect"].get<int>());
-          }
-      }
-      r.push_back(c);
-      r.push_back(i);
-      if (s == 4) last[p] = {c, i};
+    if (!summary.contains(p)) {
+      r.resize(r.size() + 2 * 5);
+      after_classifier.resize(after_classifier.size() + 2);
+      continue;
     }
+    const nlohmann::json& funnel = summary[p].at("funnel");  // Table 1's rows, kStages' order
+    for (int s = 0; s < 5; ++s) {
+      r.push_back(count(funnel.at(s), "correct"));
+      r.push_back(count(funnel.at(s), "incorrect"));
+    }
+    const nlohmann::json& last = funnel.at(4);
+    after_classifier.push_back(correct_pairs == 0
+                                   ? std::string()
+                                   : fixed(last.at("correct").get<double>() / correct_pairs, 4));
+    after_classifier.push_back(count(last, "incorrect"));
   }
-  const int correct_pairs = summary.is_object() ? summary.value("correct_pairs", 0) : 0;
-  for (const char* p : kProtocols) {
-    const auto& [c, i] = last[p];
-    r.push_back(c.empty() || correct_pairs == 0 ? std::string()
-                                                : fixed(std::stod(c) / correct_pairs, 4));
-    r.push_back(i);
-  }
+  r.insert(r.end(), after_classifier.begin(), after_classifier.end());
   return r;
 }
 
@@ -106,12 +104,7 @@ std::string joinCsv(const std::vector<std::string>& fields) {
 nlohmann::json readItem(const SweepItem& item, const std::filesystem::path& dir) {
   const std::filesystem::path path = dir / itemName(item.index);
   if (!std::filesystem::exists(path)) return nullptr;
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(readFile(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path.string() + ": not valid JSON (" + e.what() + ")");
-  }
+  const nlohmann::json j = parseJson(readFile(path), path.string());
   if (!j.is_object() || j.value("format", "") != "mineloop.sweep_item/1" ||
       !j.contains("scenario") || !j.contains("row") || !j["row"].is_array())
     throw InputError(path.string() + ": not a sweep item file");
@@ -247,14 +240,6 @@ SweepSplit parseShard(const std::string& text) {
   return s;
 }
 
-std::vector<int> missingItems(const std::vector<SweepItem>& items,
-                              const std::filesystem::path& dir) {
-  std::vector<int> missing;
-  for (const SweepItem& item : items)
-    if (readItem(item, dir).is_null()) missing.push_back(item.index);
-  return missing;
-}
-
 void runSweepItems(const SweepSpec& spec, const std::vector<SweepItem>& items,
                    const std::filesystem::path& dir, SweepSplit split, int jobs,
                    SweepProgress& progress) {
@@ -285,8 +270,7 @@ void runSweepItems(const SweepSpec& spec, const std::vector<SweepItem>& items,
         for (char& c : status)
           if (c == ',' || c == '\n') c = ';';
       }
-      const double seconds =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double seconds = secondsSince(t0);
       nlohmann::json j;
       j["format"] = "mineloop.sweep_item/1";
       j["sweep"] = spec.name;
@@ -308,16 +292,24 @@ void runSweepItems(const SweepSpec& spec, const std::vector<SweepItem>& items,
   });
 }
 
-void mergeSweep(const SweepSpec& spec, const std::vector<SweepItem>& items,
-                const std::filesystem::path& dir) {
-  std::string csv = joinCsv(header(spec));
+std::vector<int> mergeSweep(const SweepSpec& spec, const std::vector<SweepItem>& items,
+                            const std::filesystem::path& dir) {
+  const std::vector<std::string> columns = header(spec);
+  std::string csv = joinCsv(columns);
   std::string timing = "item,wall_s\n";
+  std::vector<int> missing;
   for (const SweepItem& item : items) {
     const nlohmann::json j = readItem(item, dir);
-    if (j.is_null())
-      throw InputError(dir.string() + ": item " + std::to_string(item.index) +
-                       " is not finished; run the sweep again to finish it");
-    csv += joinCsv(j["row"].get<std::vector<std::string>>());
+    if (j.is_null()) {
+      missing.push_back(item.index);
+      continue;
+    }
+    const auto cells = j["row"].get<std::vector<std::string>>();
+    if (cells.size() != columns.size())
+      throw InputError((dir / itemName(item.index)).string() + ": a row of " +
+                       std::to_string(cells.size()) + " cells, not " +
+                       std::to_string(columns.size()));
+    csv += joinCsv(cells);
     timing += std::to_string(item.index) + "," + fixed(j.value("wall_s", 0.0), 2) + "\n";
   }
   nlohmann::json params = nlohmann::json::array();
@@ -335,7 +327,8 @@ void mergeSweep(const SweepSpec& spec, const std::vector<SweepItem>& items,
   out.add("sweep.csv", csv);
   out.add("sweep.json", doc.dump(2) + "\n");
   out.add("sweep_timing.csv", timing);
-  out.commit(dir);
+  if (missing.empty()) out.commit(dir);
+  return missing;
 }
 
 }  // namespace mineloop::app

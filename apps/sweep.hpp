@@ -63,14 +63,10 @@ void runSweepItems(const SweepSpec& spec, const std::vector<SweepItem>& items,
                    const std::filesystem::path& dir, SweepSplit split, int jobs,
                    SweepProgress& progress);
 
-/// Indices of the items with no finished file yet.
-std::vector<int> missingItems(const std::vector<SweepItem>& items,
-                              const std::filesystem::path& dir);
-
-/// Merges every item file into DIR/sweep.csv (one row per item, deterministic), sweep.json
-/// (the spec) and sweep_timing.csv (wall times, not reproducible). Throws InputError when an
-/// item is missing.
-void mergeSweep(const SweepSpec& spec, const std::vector<SweepItem>& items,
-                const std::filesystem::path& dir);
+/// When every item is finished, merges the item files into DIR/sweep.csv (one row per item,
+/// deterministic), sweep.json (the spec) and sweep_timing.csv (wall times, not reproducible).
+/// Returns the indices of the items not finished yet (then nothing is written).
+std::vector<int> mergeSweep(const SweepSpec& spec, const std::vector<SweepItem>& items,
+                            const std::filesystem::path& dir);
 
 }  // namespace mineloop::app
