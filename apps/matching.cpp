@@ -70,6 +70,9 @@ MatcherConfig matcherConfig(const MatcherScenario& sc) {
   c.match.select_start_by_psi = sc.select_start_by_psi;
   c.training.threshold_factor = sc.threshold_factor;
   c.training.threshold_quantile = sc.threshold_quantile;
+  c.training.phi_fit =
+      sc.robust_phi ? matcher::GaussianFit::kRobust : matcher::GaussianFit::kMoments;
+  c.training.cv_missed_cost = sc.cv_missed_cost;
   c.training.logistic.positive_weight = sc.positive_weight;
   c.prepare.map2d_range = sc.map2d_range;
   c.prepare.scan3d_range = sc.scan3d_range;
@@ -88,16 +91,19 @@ nlohmann::json modelJson(const matcher::TrainingResult& result, const MatcherCon
                          const nlohmann::json& provenance) {
   nlohmann::json j;
   j["format"] = "mineloop.model/1";
-  j["settings"] = {{"accept_probability", c.match.accept_probability},
-                   {"start_rotations", c.match.start_rotations},
-                   {"select_start_by_psi", c.match.select_start_by_psi},
-                   {"lambda_2d", c.match.icp2d.lambda},
-                   {"lambda_3d", c.match.icp3d.lambda},
-                   {"threshold_factor", c.training.threshold_factor},
-                   {"threshold_quantile", c.training.threshold_quantile},
-                   {"positive_weight", c.training.logistic.positive_weight},
-                   {"map2d_range_m", c.prepare.map2d_range},
-                   {"scan3d_range_m", c.prepare.scan3d_range}};
+  j["settings"] = {
+      {"accept_probability", c.match.accept_probability},
+      {"start_rotations", c.match.start_rotations},
+      {"select_start_by_psi", c.match.select_start_by_psi},
+      {"lambda_2d", c.match.icp2d.lambda},
+      {"lambda_3d", c.match.icp3d.lambda},
+      {"threshold_factor", c.training.threshold_factor},
+      {"threshold_quantile", c.training.threshold_quantile},
+      {"phi_fit", c.training.phi_fit == matcher::GaussianFit::kRobust ? "robust" : "moments"},
+      {"cv_missed_cost", c.training.cv_missed_cost},
+      {"positive_weight", c.training.logistic.positive_weight},
+      {"map2d_range_m", c.prepare.map2d_range},
+      {"scan3d_range_m", c.prepare.scan3d_range}};
   j["training"] = provenance;
   j["degrees"] = nlohmann::json::object();
   for (const matcher::DegreeTrainingReport& rep : result.degrees) {
@@ -109,6 +115,12 @@ nlohmann::json modelJson(const matcher::TrainingResult& result, const MatcherCon
     d["correct_failed_2d"] = rep.correct_failed_2d;
     d["max_correct_radius_diff_m"] = rep.max_correct_radius_diff;
     d["max_correct_mse2d_m2"] = rep.max_correct_mse2d;
+    if (rep.cv_folds > 0)
+      d["cross_validation"] = {{"folds", rep.cv_folds},
+                               {"pairs", rep.cv_pairs},
+                               {"correct", rep.cv_correct},
+                               {"kept_incorrect", rep.cv_kept_incorrect},
+                               {"kept_correct", rep.cv_kept_correct}};
     const auto found = result.model.degrees.find(rep.degree);
     if (found == result.model.degrees.end()) {
       d["model"] = nullptr;  // no correct training match of this degree
@@ -126,12 +138,15 @@ nlohmann::json modelJson(const matcher::TrainingResult& result, const MatcherCon
                        {"n_neg", g.n_neg}});
       }
       const Eigen::VectorXd& w = m.classifier.logistic.w;
-      d["model"] = {{"radius_threshold_m", m.radius_threshold},
-                    {"mse2d_threshold_m2", m.mse2d_threshold},
-                    {"phi", phi},
-                    {"weights", std::vector<double>(w.data(), w.data() + w.size())},
-                    {"logistic_converged", rep.logistic_converged},
-                    {"logistic_iterations", rep.logistic_iterations}};
+      d["model"] = {
+          {"radius_threshold_m", m.radius_threshold},
+          {"mse2d_threshold_m2", m.mse2d_threshold},
+          {"phi", phi},
+          {"weights", std::vector<double>(w.data(), w.data() + w.size())},
+          {"accept_probability",
+           m.accept_probability ? nlohmann::json(*m.accept_probability) : nlohmann::json(nullptr)},
+          {"logistic_converged", rep.logistic_converged},
+          {"logistic_iterations", rep.logistic_iterations}};
     }
     j["degrees"][std::to_string(rep.degree)] = d;
   }
@@ -154,6 +169,16 @@ LoadedModel modelFromJson(const std::string& text, const std::string& source) {
   out.config.match.icp3d.lambda = jsonNumber(s, "lambda_3d", ws);
   out.config.training.threshold_factor = jsonNumber(s, "threshold_factor", ws);
   out.config.training.threshold_quantile = jsonNumber(s, "threshold_quantile", ws);
+  // Model files from before the option have no "phi_fit": theirs was the paper's rule.
+  const std::string phi_fit = s.contains("phi_fit") && s["phi_fit"].is_string()
+                                  ? s["phi_fit"].get<std::string>()
+                                  : (s.contains("phi_fit") ? "?" : "moments");
+  if (phi_fit != "moments" && phi_fit != "robust")
+    throw InputError(ws + ": \"phi_fit\" is not \"moments\" or \"robust\"");
+  out.config.training.phi_fit =
+      phi_fit == "robust" ? matcher::GaussianFit::kRobust : matcher::GaussianFit::kMoments;
+  if (s.contains("cv_missed_cost"))
+    out.config.training.cv_missed_cost = jsonNumber(s, "cv_missed_cost", ws);
   out.config.training.logistic.positive_weight = jsonNumber(s, "positive_weight", ws);
   out.config.prepare.map2d_range = jsonNumber(s, "map2d_range_m", ws);
   out.config.prepare.scan3d_range = jsonNumber(s, "scan3d_range_m", ws);
@@ -175,6 +200,11 @@ LoadedModel modelFromJson(const std::string& text, const std::string& source) {
     matcher::DegreeModel dm;
     dm.radius_threshold = jsonNumber(m, "radius_threshold_m", wd);
     dm.mse2d_threshold = jsonNumber(m, "mse2d_threshold_m2", wd);
+    if (m.contains("accept_probability") && !m["accept_probability"].is_null()) {
+      const double t = jsonNumber(m, "accept_probability", wd);
+      if (!(t >= 0.0 && t <= 1.0)) throw InputError(wd + ": accept_probability not in [0, 1]");
+      dm.accept_probability = t;
+    }
     const nlohmann::json& phi = jsonField(m, "phi", wd);
     const nlohmann::json& w = jsonField(m, "weights", wd);
     if (!phi.is_array() || phi.size() != matcher::kErrorElements || !w.is_array() ||
@@ -340,9 +370,14 @@ OutputSet runTrainCommand(const std::vector<std::string>& paths, const std::stri
   if (report) {
     std::ostringstream r;
     r << "trained on " << sets.size() << " data set(s) in " << fixed(run.seconds, 1) << " s:";
-    for (const auto& d : run.result.degrees)
+    for (const auto& d : run.result.degrees) {
       r << " degree " << d.degree << ": " << d.pairs << " pairs (" << d.correct << " correct), "
-        << d.after_mse2d << " for the classifier;";
+        << d.after_mse2d << " for the classifier";
+      const auto m = run.result.model.degrees.find(d.degree);
+      if (m != run.result.model.degrees.end() && m->second.accept_probability)
+        r << ", accept P >= " << fixed(*m->second.accept_probability, 3) << " (cross-validated)";
+      r << ";";
+    }
     *report = r.str();
   }
   return files;

@@ -309,6 +309,17 @@ const std::vector<Param>& params() {
                  "T_r and T_e from this quantile of the correct training matches' values "
                  "instead of the largest (1: the largest, the paper's rule)",
                  [](S& s) -> auto& { return s.matcher.threshold_quantile; }),
+      boolParam("matcher.robust_phi",
+                "Fit the class Gaussians of each Phi_i by median and 1.4826 x MAD instead of "
+                "mean and standard deviation (the paper's rule), so that the few correct "
+                "training matches a failed detection or alignment put far off do not widen them",
+                [](S& s) -> auto& { return s.matcher.robust_phi; }),
+      floatParam("matcher.cv_missed_cost", "", 0.0, 1000.0,
+                 "> 0: each degree's acceptance threshold is learnt by leave-one-mine-out "
+                 "cross-validation on the training mines, the P >= accept_probability that "
+                 "minimises this x (correct matches missed) + (incorrect ones kept); 0: "
+                 "accept_probability for every degree (the paper's rule)",
+                 [](S& s) -> auto& { return s.matcher.cv_missed_cost; }),
       floatParam("matcher.positive_weight", "", 0.1, 100.0,
                  "Weight of correct matches in the logistic regression's likelihood",
                  [](S& s) -> auto& { return s.matcher.positive_weight; }),

@@ -53,6 +53,8 @@ struct MatcherScenario {
   bool select_start_by_psi = false;   ///< pick the 2D start by psi instead of MSE
   double threshold_factor = 1.5;      ///< T_r, T_e = factor x largest in a correct match
   double threshold_quantile = 1.0;    ///< ... or factor x this quantile (1: the largest)
+  bool robust_phi = false;            ///< Phi_i's Gaussians by median / MAD, not mean / sd
+  double cv_missed_cost = 0.0;        ///< > 0: acceptance threshold by cross-validation
   double positive_weight = 2.0;       ///< weight of correct matches in the logistic fit
   double map2d_range = 10.0;          ///< [m] 2D points farther from the node are dropped
   double scan3d_range = 15.0;         ///< [m] 3D points farther (horizontally) are dropped

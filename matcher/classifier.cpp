@@ -14,6 +14,18 @@ double logNormal(double e, double mu, double sigma) {
   return -0.5 * z * z - std::log(sigma) - 0.5 * std::log(2.0 * std::numbers::pi);
 }
 
+/// 1 / Phi^-1(3/4): the MAD of normal data times this is its standard deviation.
+constexpr double kMadToSigma = 1.482602218505602;
+
+/// The median of `v` (reordered; the mean of the two middle values for an even count).
+double median(std::vector<double>& v) {
+  const std::size_t h = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h), v.end());
+  const double upper = v[h];
+  if (v.size() % 2 == 1) return upper;
+  return 0.5 * (upper + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h)));
+}
+
 double sigmoid(double z) {
   return z >= 0.0 ? 1.0 / (1.0 + std::exp(-z)) : std::exp(z) / (1.0 + std::exp(z));
 }
@@ -28,29 +40,38 @@ double GaussianTwoClass::phi(double e) const {
 }
 
 GaussianTwoClass fitGaussianTwoClass(const std::vector<double>& values,
-                                     const std::vector<int>& labels, double min_sigma) {
+                                     const std::vector<int>& labels, GaussianFit fit,
+                                     double min_sigma) {
   if (values.size() != labels.size())
     throw std::invalid_argument("fitGaussianTwoClass: one label per value");
+  std::vector<double> by_class[2];
+  for (std::size_t k = 0; k < values.size(); ++k) by_class[labels[k] ? 1 : 0].push_back(values[k]);
+  double centre[2] = {0.0, 0.0}, spread[2] = {0.0, 0.0};
+  for (int c = 0; c < 2; ++c) {
+    std::vector<double>& v = by_class[c];
+    if (v.empty()) continue;
+    const double n = static_cast<double>(v.size());
+    double sum = 0.0, sq = 0.0;
+    for (double x : v) sum += x;
+    const double mean = sum / n;
+    for (double x : v) sq += (x - mean) * (x - mean);
+    centre[c] = mean;
+    spread[c] = std::sqrt(sq / n);
+    if (fit == GaussianFit::kRobust) {
+      const double med = median(v);
+      for (double& x : v) x = std::abs(x - med);
+      const double mad = median(v);
+      centre[c] = med;
+      if (mad > 0.0) spread[c] = kMadToSigma * mad;
+    }
+  }
   GaussianTwoClass g;
-  double sum[2] = {0.0, 0.0}, sq[2] = {0.0, 0.0};
-  int n[2] = {0, 0};
-  for (std::size_t k = 0; k < values.size(); ++k) {
-    const int c = labels[k] ? 1 : 0;
-    sum[c] += values[k];
-    ++n[c];
-  }
-  const double mean[2] = {n[0] ? sum[0] / n[0] : 0.0, n[1] ? sum[1] / n[1] : 0.0};
-  for (std::size_t k = 0; k < values.size(); ++k) {
-    const int c = labels[k] ? 1 : 0;
-    sq[c] += (values[k] - mean[c]) * (values[k] - mean[c]);
-  }
-  auto sd = [&](int c) { return std::max(min_sigma, n[c] > 0 ? std::sqrt(sq[c] / n[c]) : 0.0); };
-  g.mu_pos = mean[1];
-  g.sigma_pos = sd(1);
-  g.n_pos = n[1];
-  g.mu_neg = mean[0];
-  g.sigma_neg = sd(0);
-  g.n_neg = n[0];
+  g.mu_pos = centre[1];
+  g.sigma_pos = std::max(min_sigma, spread[1]);
+  g.n_pos = static_cast<int>(by_class[1].size());
+  g.mu_neg = centre[0];
+  g.sigma_neg = std::max(min_sigma, spread[0]);
+  g.n_neg = static_cast<int>(by_class[0].size());
   return g;
 }
 
@@ -134,12 +155,12 @@ double NodeClassifier::probability(const Eigen::VectorXd& errors) const {
 }
 
 ClassifierFit trainClassifier(const Eigen::MatrixXd& errors, const std::vector<int>& labels,
-                              const LogisticSettings& settings) {
+                              const LogisticSettings& settings, GaussianFit phi_fit) {
   ClassifierFit out;
   const Eigen::Index n = errors.rows(), m = errors.cols();
   for (Eigen::Index k = 0; k < m; ++k) {
     std::vector<double> column(errors.col(k).data(), errors.col(k).data() + n);
-    out.classifier.phi.push_back(fitGaussianTwoClass(column, labels));
+    out.classifier.phi.push_back(fitGaussianTwoClass(column, labels, phi_fit));
   }
   Eigen::MatrixXd features(n, m);
   for (Eigen::Index i = 0; i < n; ++i)

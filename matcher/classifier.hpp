@@ -7,6 +7,15 @@
 
 namespace mineloop::matcher {
 
+/// How each class's Gaussian is estimated from its training values.
+enum class GaussianFit {
+  kMoments,  ///< mean and standard deviation (the paper's)
+  /// median and 1.4826 x the median absolute deviation (the standard deviation for normal
+  /// data): a few far-off values (a correct match whose detection or alignment failed) barely
+  /// move it, where they widen the moments' Gaussian without bound
+  kRobust,
+};
+
 /// Phi(e) = N(e; mu+, sigma+) / (N(e; mu+, sigma+) + N(e; mu-, sigma-)) (eq. 4).
 struct GaussianTwoClass {
   double mu_pos = 0.0, sigma_pos = 1.0;
@@ -15,10 +24,13 @@ struct GaussianTwoClass {
   double phi(double e) const;
 };
 
-/// Means and standard deviations per class; a class's sigma is at least `min_sigma` (a
-/// constant element would otherwise make a zero-width Gaussian).
+/// Centre and spread per class by `fit`; a class's sigma is at least `min_sigma` (a constant
+/// element would otherwise make a zero-width Gaussian). kRobust falls back to the standard
+/// deviation when more than half of a class's values are equal (a zero MAD).
 GaussianTwoClass fitGaussianTwoClass(const std::vector<double>& values,
-                                     const std::vector<int>& labels, double min_sigma = 1e-9);
+                                     const std::vector<int>& labels,
+                                     GaussianFit fit = GaussianFit::kMoments,
+                                     double min_sigma = 1e-9);
 
 struct LogisticSettings {
   double positive_weight = 2.0;  ///< correct matches count this many times (Sec. 4.5)
@@ -61,6 +73,7 @@ struct ClassifierFit {
 
 /// Rows of `errors` are error vectors; `labels` 1 for correct matches.
 ClassifierFit trainClassifier(const Eigen::MatrixXd& errors, const std::vector<int>& labels,
-                              const LogisticSettings& settings = {});
+                              const LogisticSettings& settings = {},
+                              GaussianFit phi_fit = GaussianFit::kMoments);
 
 }  // namespace mineloop::matcher

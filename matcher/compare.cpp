@@ -208,7 +208,8 @@ void after3d(const Alignment3d& a3, const DegreeModel& m, const MatchSettings& s
   r.iterations3d = a3.icp.iterations;
   r.T_target_source = Eigen::Isometry3d(a3.icp.T_target_source.matrix());
   r.probability = m.classifier.probability(r.errors);
-  if (r.probability >= s.accept_probability) r.stage = Stage::kAccepted;
+  if (r.probability >= m.accept_probability.value_or(s.accept_probability))
+    r.stage = Stage::kAccepted;
 }
 
 double secondsSince(std::chrono::steady_clock::time_point t0) {

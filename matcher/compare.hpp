@@ -4,6 +4,7 @@
 /// with the outer xi loop, the error vector, and the per-degree classifier.
 #include <Eigen/Geometry>
 #include <map>
+#include <optional>
 #include <vector>
 
 #include "matcher/classifier.hpp"
@@ -90,6 +91,9 @@ struct DegreeModel {
   double radius_threshold = 0.0;  ///< T_r^d [m]
   double mse2d_threshold = 0.0;   ///< T_e^d [m^2]
   NodeClassifier classifier;
+  /// Keep a candidate when P >= this, learnt by cross-validation on the training mines
+  /// (TrainingSettings::cv_missed_cost); none: MatchSettings::accept_probability.
+  std::optional<double> accept_probability;
   int training_pairs = 0, training_correct = 0;  ///< pairs the classifier was fitted on
 };
 

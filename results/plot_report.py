@@ -4,8 +4,9 @@
     /usr/bin/python3 results/plot_report.py DIR
 
 Reads DIR/summary.json, plan.json, pairs.csv and/or pairs_in_sample.csv (those of the
-protocols in report/funnel.csv), dataset/observations.json, scenario.resolved.yaml (optional: matcher.accept_probability,
-default 0.1) and the tables of DIR/report/ (funnel.csv, track.csv, nodes.csv, curves.csv,
+protocols in report/funnel.csv), dataset/observations.json, scenario.resolved.yaml (optional:
+matcher.accept_probability, default 0.1), model.json and model_in_sample.json (optional: the
+thresholds learnt per degree) and the tables of DIR/report/ (funnel.csv, track.csv, nodes.csv, curves.csv,
 curves.json, overlays.json and the overlay clouds it names). Writes DIR/figures/*.png and
 DIR/report.md. Exit code 2 with a one-line message when an input is missing or malformed;
 nothing is written in that case.
@@ -307,6 +308,34 @@ def load_accept_probability(path):
     return p, True
 
 
+def load_learnt_thresholds(d):
+    """Per protocol, the per-degree acceptance thresholds its model learnt by cross-validation
+    (model.json's degrees.<d>.model.accept_probability; absent or null: the scenario's)."""
+    out = {}
+    for proto, name in (("held_out", "model.json"), ("in_sample", "model_in_sample.json")):
+        path = os.path.join(d, name)
+        out[proto] = {}
+        if not os.path.isfile(path):
+            continue
+        m = pl.read_json(path)
+        degrees = m.get("degrees") if isinstance(m, dict) else None
+        if not isinstance(degrees, dict):
+            raise InputError(path, "no \"degrees\" object")
+        for key, deg in degrees.items():
+            model = deg.get("model") if isinstance(deg, dict) else None
+            t = model.get("accept_probability") if isinstance(model, dict) else None
+            if t is None:
+                continue
+            if not isinstance(t, (int, float)) or not 0.0 <= t <= 1.0:
+                raise InputError(path, f"degree {key}: accept_probability {t!r} not in [0, 1]")
+            out[proto][int(key)] = float(t)
+    return out
+
+
+def accept_threshold(data, proto, degree):
+    return data["learnt_p"].get(proto, {}).get(degree, data["accept_p"])
+
+
 def load_all(d):
     pl.require_dir(d)
     rep = os.path.join(d, "report")
@@ -333,6 +362,7 @@ def load_all(d):
     data["overlays"] = load_overlays(rep)
     data["accept_p"], data["accept_p_from_file"] = load_accept_probability(
         os.path.join(d, "scenario.resolved.yaml"))
+    data["learnt_p"] = load_learnt_thresholds(d)
     return data
 
 
@@ -581,8 +611,16 @@ def fig_classifier(data, degrees):
                                       linestyle="--", color=pl.PROTOCOL_COLOURS[proto],
                                       label=label, zorder=4)
                 ymax = max(ymax, float(np.max(h)) if len(vals) else 0)
-            ax.axvline(tp, color="#d62728", linestyle="-", linewidth=1.4, zorder=5,
-                       label=f"accept threshold P = {pl.fmt(tp)}")
+            ths = {proto: accept_threshold(data, proto, d) for proto in data["protocols"]}
+            if len(set(ths.values())) <= 1:
+                ax.axvline(tp if not ths else next(iter(ths.values())), color="#d62728",
+                           linestyle="-", linewidth=1.4, zorder=5,
+                           label=f"accept threshold P = {pl.fmt(next(iter(ths.values()), tp))}")
+            else:  # learnt per degree and protocol (matcher.cv_missed_cost)
+                for proto, t in ths.items():
+                    ax.axvline(t, color="#d62728", linewidth=1.4, zorder=5,
+                               linestyle="-" if proto == data["primary"] else "--",
+                               label=f"{pl.PROTOCOL_LABELS[proto]} threshold P = {pl.fmt(t)}")
             pl.count_axis(ax)
             ax.set_ylim(0, ymax * 25.0)
             ax.set_xlim(0, 1)
@@ -605,8 +643,22 @@ def _operating_point(curve, tp):
     return float(x[k]), float(y[k])
 
 
+def _accepted_point(pairs, curve):
+    """The accepted pairs' (false-positive rate, recall) or (recall, precision)."""
+    pos = sum(1 for p in pairs if p["truth"] == 1)
+    neg = len(pairs) - pos
+    tp_n = sum(1 for p in pairs if p["stage"] == "accepted" and p["truth"] == 1)
+    fp_n = sum(1 for p in pairs if p["stage"] == "accepted" and p["truth"] == 0)
+    if curve == "roc":
+        return (fp_n / neg if neg else 0.0), (tp_n / pos if pos else 0.0)
+    if tp_n + fp_n == 0:
+        return None
+    return (tp_n / pos if pos else 0.0), tp_n / (tp_n + fp_n)
+
+
 def fig_roc_pr(data):
     curves, stats, tp = data["curves"], data["curve_stats"], data["accept_p"]
+    learnt = any(data["learnt_p"].values())
     degs = sorted_degrees(d for (_, d, _) in curves)
     styles = {"all": "-"}
     dash = [(0, (5, 2)), (0, (2, 1.5)), (0, (6, 2, 1, 2)), (0, (1, 1))]
@@ -631,7 +683,10 @@ def fig_roc_pr(data):
                     a.plot(x, y, color=pl.PROTOCOL_COLOURS[proto], linestyle=styles[d],
                            linewidth=2.0 if d == "all" else 1.2, label=label,
                            zorder=4 if d == "all" else 3)
-                op = _operating_point(curves[key], tp) if d == "all" else None
+                op = None
+                if d == "all":
+                    op = (_operating_point(curves[key], tp) if not learnt
+                          else _accepted_point(data["pairs"][proto], curve))
                 if op is not None:
                     if curve == "roc":
                         inset_max = max(inset_max, op[0] * 1.5)
@@ -656,7 +711,9 @@ def fig_roc_pr(data):
     axes[1].set_ylabel("precision (correct / all accepted)")
     axes[1].set_title("Precision-recall over all ordered pairs")
     marker = Line2D([], [], marker="o", markersize=8, color="white", markeredgecolor="black",
-                    linestyle="none", label=f"operating point, P ≥ {pl.fmt(tp)}")
+                    linestyle="none",
+                    label="operating point (thresholds learnt per degree)" if learnt
+                    else f"operating point, P ≥ {pl.fmt(tp)}")
     for ax, loc in [(axes[0], "lower right"), (axes[1], "lower left")]:
         h, _ = ax.get_legend_handles_labels()
         ax.legend(handles=h + [marker], loc=loc, fontsize=7)
@@ -768,6 +825,13 @@ def write_report(data, figs):
     paper = funnel[("paper", "all")]
     nodes = data["nodes"]
     tp = data["accept_p"]
+    learnt = {proto: th for proto, th in data["learnt_p"].items() if th}
+    accept_text = f"accept P ≥ {pl.fmt(tp)}"
+    if learnt:
+        accept_text += "; " + "; ".join(
+            f"{proto.replace('_', '-')}: learnt per degree by cross-validation, " + ", ".join(
+                f"degree {d} P ≥ {pl.fmt(t)}" for d, t in sorted(th.items()))
+            for proto, th in learnt.items())
     deg_right = sum(1 for n in nodes if n["degree"] == n["truth_degree"])
     about = {"held_out": "classifier and thresholds trained on other generated mines",
              "in_sample": "trained on this mine, as the paper did"}
@@ -786,7 +850,7 @@ def write_report(data, figs):
         f"degree was right for {pl.percent(s['degree_accuracy'], 1.0)} of the observations; the "
         f"median node position error was {s['position_error_median_m']:.3f} m and the median "
         f"Voronoi radius error {s['radius_error_median_m']:.3f} m. After the classifier "
-        f"(accept P ≥ {pl.fmt(tp)}), " + "; ".join(kept) + ". The paper kept "
+        f"({accept_text}), " + "; ".join(kept) + ". The paper kept "
         f"{paper[-1][0]} incorrect and {paper[-1][1]} of {paper[0][1]} correct pairs "
         f"(Bruceton mine, {paper[0][0] + paper[0][1]} ordered pairs).")
     L.append("")
@@ -925,7 +989,9 @@ def write_report(data, figs):
         f"ROC (left) and precision-recall (right) of the whole matcher as the accept threshold "
         f"varies, over all ordered pairs (a pair an earlier stage rejected counts as never "
         f"accepted); solid lines are all degrees, dashed lines one degree each, and the dot is "
-        f"the operating point at P ≥ {pl.fmt(tp)}. All degrees: " + "; ".join(parts) + "."
+        + ("the operating point, the pairs accepted at the thresholds learnt per degree. "
+           if any(data["learnt_p"].values()) else f"the operating point at P ≥ {pl.fmt(tp)}. ")
+        + "All degrees: " + "; ".join(parts) + "."
         + basis_note)
     L.append("")
     # Overlays

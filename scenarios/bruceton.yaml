@@ -11,3 +11,11 @@ mine:
   entry_width: 6.0
   seam_height: 2.0
   crosscut_angle_deg: 90.0
+# Held out, the paper's rules (Phi from means and standard deviations, P >= 0.1) keep 43
+# incorrect pairs on this mine. The few correct training matches that detection or alignment
+# put far off widen the moments' Gaussians; by median and MAD they do not. The acceptance
+# threshold is then learnt by cross-validation over the training mines instead of fixed at 0.1
+# (a missed correct match costs 10 kept incorrect ones). Measured: matcher/README.md.
+matcher:
+  robust_phi: true
+  cv_missed_cost: 10.0

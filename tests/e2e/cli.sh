@@ -87,9 +87,20 @@ PY
 check "held-out funnel" funnel_ok held_out
 check "in-sample funnel" funnel_ok in_sample
 check "table1 beside the paper" grep -q '| Logistic regression | 23 | 108 |' "$work/bru1/table1.md"
-# train + match reproduce run's held-out protocol from the files alone.
+# The issue's target, held out: all 108 correct pairs kept, at most 23 incorrect ones.
+held_out_target() {
+  python3 - "$work/bru1/summary.json" <<'PY'
+import json, sys
+last = json.load(open(sys.argv[1]))["held_out"]["funnel"][-1]
+assert last["stage"] == "classifier" and last["correct"] == 108 and last["incorrect"] <= 23, last
+PY
+}
+check "held out: 108 correct, <= 23 incorrect" held_out_target
+# train + match reproduce run's held-out protocol from the files alone (bruceton.yaml's
+# matcher keys given as --set).
 check "train" expect_exit 0 "" train "$work/bru1/training/mine_1" "$work/bru1/training/mine_2" \
-  "$work/bru1/training/mine_3" "$work/bru1/training/mine_4/dataset" -o "$work/m/model.json"
+  "$work/bru1/training/mine_3" "$work/bru1/training/mine_4/dataset" -o "$work/m/model.json" \
+  --set matcher.robust_phi=true --set matcher.cv_missed_cost=10
 check "match" expect_exit 0 "" match "$work/bru1" --model "$work/m/model.json" -o "$work/m/out"
 check "match reproduces run" cmp "$work/bru1/pairs.csv" "$work/m/out/pairs.csv"
 check "survey only" expect_exit 0 "" survey "$bru" -o "$work/bru2"
@@ -119,6 +130,8 @@ check "same run, same summary but the wall clock" same_summary
 printf '{"format": "mineloop.model/1"}' >"$work/model-bad.json"
 check "match bad model" expect_exit 2 "$work/bad-match" match "$work/bru1" --model "$work/model-bad.json" -o "$work/bad-match"
 printf 'not json' >"$work/model-text.json"
+sed 's/"phi_fit": "robust"/"phi_fit": "median"/' "$work/m/model.json" >"$work/model-fit.json"
+check "match unknown phi_fit" expect_exit 2 "$work/bad-match5" match "$work/bru1" --model "$work/model-fit.json" -o "$work/bad-match5"
 check "match corrupt model" expect_exit 2 "$work/bad-match2" match "$work/bru1" --model "$work/model-text.json" -o "$work/bad-match2"
 check "match no data set" expect_exit 2 "$work/bad-match3" match "$work/nothing" --model "$work/m/model.json" -o "$work/bad-match3"
 check "train no data set" expect_exit 2 "$work/bad-train/model.json" train "$work/nothing" -o "$work/bad-train/model.json"

@@ -288,10 +288,10 @@ TEST(CompareNodes, EightStartSearchRecoversAnyYaw) {
 
 // ---- training ------------------------------------------------------------------------------
 
-TEST(Training, ThresholdsAreTheFactorTimesTheLargestOrTheQuantileOfCorrectMatches) {
-  // Nodes 0-2 are one junction, 3-4 others; radii give correct |dr| of 0.1, 0.5 and 0.4 (each
-  // ordered pair twice): the largest is 0.5, the nearest-rank median 0.4.
-  std::mt19937_64 rng(9);
+/// Nodes 0-2 are one junction, 3-4 others; radii give correct |dr| of 0.1, 0.5 and 0.4 (each
+/// ordered pair twice): the largest is 0.5, the nearest-rank median 0.4.
+LabelledSet threeVisitsOfOneJunction(std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
   const double radii[5] = {4.0, 4.1, 4.5, 3.0, 6.0};
   LabelledSet set;
   for (int k = 0; k < 5; ++k) {
@@ -304,8 +304,12 @@ TEST(Training, ThresholdsAreTheFactorTimesTheLargestOrTheQuantileOfCorrectMatche
   set.correct.assign(5, std::vector<char>(5, 0));
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) set.correct[i][j] = i != j;
+  return set;
+}
+
+TEST(Training, ThresholdsAreTheFactorTimesTheLargestOrTheQuantileOfCorrectMatches) {
   std::vector<LabelledSet> sets;
-  sets.push_back(std::move(set));
+  sets.push_back(threeVisitsOfOneJunction(9));
   TrainingSettings s;
   const TrainingResult largest = train(sets, MatchSettings{}, s);
   ASSERT_TRUE(largest.model.degrees.count(3));
@@ -318,6 +322,38 @@ TEST(Training, ThresholdsAreTheFactorTimesTheLargestOrTheQuantileOfCorrectMatche
   // No correct match of a degree: no model for it.
   for (auto& row : sets[0].correct) std::fill(row.begin(), row.end(), 0);
   EXPECT_FALSE(train(sets, MatchSettings{}, s).model.degrees.count(3));
+}
+
+TEST(Training, CrossValidationLearnsAThresholdPerDegreeAndLeavesTheModelAlone) {
+  std::vector<LabelledSet> sets;
+  sets.push_back(threeVisitsOfOneJunction(9));
+  sets.push_back(threeVisitsOfOneJunction(10));
+  TrainingSettings s;
+  const TrainingResult fixed = train(sets, MatchSettings{}, s);
+  ASSERT_TRUE(fixed.model.degrees.count(3));
+  EXPECT_FALSE(fixed.model.degrees.at(3).accept_probability.has_value());
+  s.cv_missed_cost = 10.0;
+  MatchSettings match;
+  match.accept_probability = 0.1;
+  const TrainingResult cv = train(sets, match, s);
+  const DegreeModel& m = cv.model.degrees.at(3);
+  ASSERT_TRUE(m.accept_probability.has_value());
+  EXPECT_GE(*m.accept_probability, 0.1);
+  EXPECT_LE(*m.accept_probability, 1.0);
+  // Two folds, each scoring the other set's 6 same-degree correct pairs that pass.
+  ASSERT_EQ(cv.degrees.size(), 1u);
+  EXPECT_EQ(cv.degrees[0].cv_folds, 2);
+  EXPECT_EQ(cv.degrees[0].cv_correct, 12);
+  EXPECT_EQ(cv.degrees[0].cv_kept_correct, 12);  // a correct pair costs 10: none is dropped
+  // The model itself is the one trained on every set.
+  const DegreeModel& f = fixed.model.degrees.at(3);
+  EXPECT_EQ(m.radius_threshold, f.radius_threshold);
+  EXPECT_EQ(m.mse2d_threshold, f.mse2d_threshold);
+  EXPECT_EQ(m.classifier.logistic.w, f.classifier.logistic.w);
+  // One set: nothing to cross-validate on.
+  std::vector<LabelledSet> one;
+  one.push_back(threeVisitsOfOneJunction(9));
+  EXPECT_FALSE(train(one, match, s).model.degrees.at(3).accept_probability.has_value());
 }
 
 // ---- classifier ----------------------------------------------------------------------------
@@ -380,6 +416,101 @@ TEST(Classifier, GaussianPhiIsTheClassPosteriorWithEqualPriors) {
     EXPECT_NEAR(g.phi(e), want, 1e-12) << e;
   }
   EXPECT_NEAR(g.phi(1e6), 0.0, 1e-12);  // far tails: no 0 / 0
+}
+
+TEST(Classifier, RobustGaussianIsMedianAndScaledMad) {
+  // Positives 1, 2, 3, 4, 100: median 3, absolute deviations 2, 1, 0, 1, 97, MAD 1.
+  // Negatives 10, 20, 30, 40: median 25, deviations 15, 5, 5, 15, MAD 10 (even counts: the
+  // mean of the two middle values).
+  const std::vector<double> v = {1, 100, 2, 3, 4, 10, 20, 40, 30};
+  const std::vector<int> l = {1, 1, 1, 1, 1, 0, 0, 0, 0};
+  const GaussianTwoClass g = fitGaussianTwoClass(v, l, GaussianFit::kRobust);
+  EXPECT_NEAR(g.mu_pos, 3.0, 1e-12);
+  EXPECT_NEAR(g.sigma_pos, 1.4826022185056, 1e-9);
+  EXPECT_NEAR(g.mu_neg, 25.0, 1e-12);
+  EXPECT_NEAR(g.sigma_neg, 14.826022185056, 1e-8);
+  EXPECT_EQ(g.n_pos, 5);
+  EXPECT_EQ(g.n_neg, 4);
+  // The moments of the same values: the one far-off positive drags the mean to 22 and the
+  // standard deviation to 39, so an error of 50, past every negative, looks like a match.
+  const GaussianTwoClass m = fitGaussianTwoClass(v, l, GaussianFit::kMoments);
+  EXPECT_NEAR(m.mu_pos, 22.0, 1e-12);
+  EXPECT_NEAR(m.sigma_pos, std::sqrt(7610.0 / 5.0), 1e-12);
+  EXPECT_GT(m.phi(50.0), 0.5);
+  EXPECT_LT(g.phi(50.0), 1e-6);
+  // At the positives' median: N+ = 1 / (1.4826 sqrt(2 pi)), N- 1.484 sigma- from its centre.
+  EXPECT_NEAR(g.phi(3.0), 0.96781471308849, 1e-9);
+}
+
+TEST(Classifier, RobustGaussianFallsBackToTheStandardDeviationWhenMostValuesAreEqual) {
+  // 5, 5, 5, 7: median 5, MAD 0; the standard deviation about the mean 5.5 is sqrt(0.75).
+  const std::vector<double> v = {5, 5, 7, 5, 1, 3};
+  const std::vector<int> l = {1, 1, 1, 1, 0, 0};
+  const GaussianTwoClass g = fitGaussianTwoClass(v, l, GaussianFit::kRobust);
+  EXPECT_NEAR(g.mu_pos, 5.0, 1e-12);
+  EXPECT_NEAR(g.sigma_pos, std::sqrt(0.75), 1e-12);
+  EXPECT_NEAR(g.mu_neg, 2.0, 1e-12);
+  EXPECT_NEAR(g.sigma_neg, 1.4826022185056, 1e-9);
+  EXPECT_TRUE(std::isfinite(g.phi(5.0)));
+}
+
+TEST(Classifier, RobustPhiIsPassedThroughTraining) {
+  // One element; the correct matches' far-off value moves the moments' Gaussian only.
+  Eigen::MatrixXd e(9, 1);
+  e << 1, 100, 2, 3, 4, 10, 20, 40, 30;
+  const std::vector<int> l = {1, 1, 1, 1, 1, 0, 0, 0, 0};
+  const ClassifierFit robust = trainClassifier(e, l, {}, GaussianFit::kRobust);
+  const ClassifierFit moments = trainClassifier(e, l);
+  ASSERT_EQ(robust.classifier.phi.size(), 1u);
+  EXPECT_NEAR(robust.classifier.phi[0].mu_pos, 3.0, 1e-12);
+  EXPECT_NEAR(moments.classifier.phi[0].mu_pos, 22.0, 1e-12);
+  EXPECT_GT(robust.classifier.probability(Eigen::VectorXd::Constant(1, 3.0)),
+            robust.classifier.probability(Eigen::VectorXd::Constant(1, 20.0)));
+}
+
+TEST(Training, CheapestThresholdAgreesWithBruteForce) {
+  std::mt19937_64 rng(20061);  // fixed seed: the same cases every run
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<std::pair<double, bool>> scored;
+    const int n = 1 + trial % 40;
+    for (int k = 0; k < n; ++k) {
+      // Coarse scores so that ties occur; correct pairs score higher on average.
+      const bool correct = u(rng) < 0.3;
+      const double p = std::round((correct ? 0.4 + 0.6 * u(rng) : u(rng)) * 20.0) / 20.0;
+      scored.emplace_back(p, correct);
+    }
+    const double cost = 1.0 + trial % 12, floor = 0.1;
+    auto total = [&](double t) {
+      double c = 0.0;
+      for (const auto& [p, correct] : scored)
+        c += correct ? (p < t ? cost : 0.0) : (p >= t ? 1.0 : 0.0);
+      return c;
+    };
+    double want_t = floor, want = total(floor);
+    std::vector<double> ts;
+    for (const auto& [p, correct] : scored)
+      if (p >= floor) ts.push_back(p);
+    std::sort(ts.begin(), ts.end());
+    for (double t : ts) {
+      if (total(t) < want) {
+        want = total(t);
+        want_t = t;
+      }
+    }
+    const double got = cheapestThreshold(scored, cost, floor);
+    EXPECT_EQ(got, want_t) << "trial " << trial;
+    EXPECT_GE(got, floor);
+  }
+  // Hand case: correct pairs at 0.9 and 0.3, incorrect ones at 0.5, 0.4 and 0.2. Cost 1:
+  // t = 0.9 misses one correct pair and keeps no incorrect one (1); t = 0.3 keeps two (2).
+  // Cost 10: missing the 0.3 costs 10, so t = 0.3 (2), the smallest t with the least cost.
+  const std::vector<std::pair<double, bool>> hand = {
+      {0.9, true}, {0.3, true}, {0.5, false}, {0.4, false}, {0.2, false}};
+  EXPECT_EQ(cheapestThreshold(hand, 1.0, 0.1), 0.9);
+  EXPECT_EQ(cheapestThreshold(hand, 10.0, 0.1), 0.3);
+  EXPECT_EQ(cheapestThreshold(hand, 10.0, 0.95), 0.95);  // never below the floor
+  EXPECT_EQ(cheapestThreshold({}, 10.0, 0.1), 0.1);
 }
 
 }  // namespace
