@@ -170,9 +170,7 @@ LoadedModel modelFromJson(const std::string& text, const std::string& source) {
   out.config.training.threshold_factor = jsonNumber(s, "threshold_factor", ws);
   out.config.training.threshold_quantile = jsonNumber(s, "threshold_quantile", ws);
   // Model files from before the option have no "phi_fit": theirs was the paper's rule.
-  const std::string phi_fit = s.contains("phi_fit") && s["phi_fit"].is_string()
-                                  ? s["phi_fit"].get<std::string>()
-                                  : (s.contains("phi_fit") ? "?" : "moments");
+  const nlohmann::json phi_fit = s.value("phi_fit", nlohmann::json("moments"));
   if (phi_fit != "moments" && phi_fit != "robust")
     throw InputError(ws + ": \"phi_fit\" is not \"moments\" or \"robust\"");
   out.config.training.phi_fit =

@@ -110,12 +110,13 @@ TrainingResult train(const std::vector<LabelledSet>& sets, const MatchSettings& 
     }
     double radius_limit = 0.0;
     for (Fold& f : folds) {
+      const bool model_fold = &f == &folds[0];
       std::vector<double> correct_radius;
       for (const Candidate& c : all)
         if (c.correct && f.uses[c.set]) correct_radius.push_back(c.radius_diff);
       f.ok = !correct_radius.empty();
       if (!f.ok) continue;
-      if (&f == &folds[0]) {
+      if (model_fold) {
         rep.correct = static_cast<int>(correct_radius.size());
         rep.max_correct_radius_diff = quantile(correct_radius, 1.0);
       }
@@ -137,10 +138,10 @@ TrainingResult train(const std::vector<LabelledSet>& sets, const MatchSettings& 
     double mse_limit = 0.0;
     for (Fold& f : folds) {
       if (!f.ok) continue;
+      const bool model_fold = &f == &folds[0];
       std::vector<double> correct_mse;
       for (const Candidate* c : within) {
         if (!withinRadius(*c, f)) continue;
-        const bool model_fold = &f == &folds[0];
         if (model_fold) {
           ++rep.after_radius;
           rep.correct_after_radius += c->correct;
@@ -152,7 +153,7 @@ TrainingResult train(const std::vector<LabelledSet>& sets, const MatchSettings& 
           ++rep.correct_failed_2d;
         }
       }
-      if (&f == &folds[0]) rep.max_correct_mse2d = quantile(correct_mse, 1.0);
+      if (model_fold) rep.max_correct_mse2d = quantile(correct_mse, 1.0);
       f.mse2d_threshold = s.threshold_factor * quantile(correct_mse, s.threshold_quantile);
       mse_limit = std::max(mse_limit, f.mse2d_threshold);
     }

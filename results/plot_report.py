@@ -613,9 +613,9 @@ def fig_classifier(data, degrees):
                 ymax = max(ymax, float(np.max(h)) if len(vals) else 0)
             ths = {proto: accept_threshold(data, proto, d) for proto in data["protocols"]}
             if len(set(ths.values())) <= 1:
-                ax.axvline(tp if not ths else next(iter(ths.values())), color="#d62728",
-                           linestyle="-", linewidth=1.4, zorder=5,
-                           label=f"accept threshold P = {pl.fmt(next(iter(ths.values()), tp))}")
+                t = next(iter(ths.values()), tp)
+                ax.axvline(t, color="#d62728", linestyle="-", linewidth=1.4, zorder=5,
+                           label=f"accept threshold P = {pl.fmt(t)}")
             else:  # learnt per degree and protocol (matcher.cv_missed_cost)
                 for proto, t in ths.items():
                     ax.axvline(t, color="#d62728", linewidth=1.4, zorder=5,
@@ -990,7 +990,7 @@ def write_report(data, figs):
         f"varies, over all ordered pairs (a pair an earlier stage rejected counts as never "
         f"accepted); solid lines are all degrees, dashed lines one degree each, and the dot is "
         + ("the operating point, the pairs accepted at the thresholds learnt per degree. "
-           if any(data["learnt_p"].values()) else f"the operating point at P ≥ {pl.fmt(tp)}. ")
+           if learnt else f"the operating point at P ≥ {pl.fmt(tp)}. ")
         + "All degrees: " + "; ".join(parts) + "."
         + basis_note)
     L.append("")
