@@ -21,6 +21,24 @@ double yawOf(const Eigen::Matrix3d& R) {
   return std::atan2(R(1, 0), R(0, 0));
 }
 
+Eigen::Vector3d rpy(const Eigen::Matrix3d& R) {
+  const double yaw = yawOf(R);
+  const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
+  const double roll = std::atan2(R(2, 1), R(2, 2));
+  return {roll, pitch, yaw};
+}
+
+Eigen::Isometry3d poseFromXyzRpy(double x, double y, double z, double roll, double pitch,
+                                 double yaw) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  T.translation() = Eigen::Vector3d(x, y, z);
+  return T;
+}
+
 double distanceToSegment(const Vec2& p, const Vec2& a, const Vec2& b) {
   const Vec2 ab = b - a;
   const double len2 = ab.squaredNorm();

@@ -1,6 +1,6 @@
 #pragma once
 /// Plain geometry types shared by every stage: Eigen at every boundary, metres throughout.
-#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <vector>
 
@@ -23,6 +23,14 @@ double distanceToOutline(const Vec2& p, const Polygon2& polygon);
 
 /// Heading of a rotation's x axis in the plan [rad]: the yaw of a vehicle or sensor pose.
 double yawOf(const Eigen::Matrix3d& R);
+
+/// Roll, pitch, yaw (ZYX) of a rotation [rad].
+Eigen::Vector3d rpy(const Eigen::Matrix3d& R);
+
+/// The pose of a translation and roll, pitch, yaw (ZYX: R = Rz(yaw) Ry(pitch) Rx(roll)), the
+/// inverse of rpy() [m, rad].
+Eigen::Isometry3d poseFromXyzRpy(double x, double y, double z, double roll, double pitch,
+                                 double yaw);
 
 /// Even-odd point-in-polygon test.
 bool contains(const Polygon2& polygon, const Vec2& p);
