@@ -1,0 +1,38 @@
+#pragma once
+/// The paper's pipeline (Silver, Carsten and Thayer, Sec. 3-4) as a matcher: degree, Voronoi
+/// radius, 2D TrICP and its MSE threshold, 3D TrICP, the error vector and the per-degree
+/// classifier. Score: P for the pairs that reached the classifier, -1 for the others.
+#include <optional>
+
+#include "matcher/paper_model.hpp"
+#include "matcher/registry.hpp"
+
+namespace mineloop::matcher {
+
+class PaperMatcher : public Matcher {
+ public:
+  explicit PaperMatcher(const ParamValues& params);
+  std::string name() const override { return "paper"; }
+  std::vector<std::string> stages() const override;
+  std::vector<FeatureDecl> features() const override;
+  void train(const std::vector<LabelledNodes>& sets) override;
+  nlohmann::json modelJson() const override { return model_json_; }
+  void loadModel(const nlohmann::json& model, const std::string& source) override;
+  ScoreRun scoreAll(const std::vector<NodeRecord>& nodes) const override;
+
+  /// What the last train() saw per degree (none after loadModel).
+  const std::optional<TrainingResult>& trainingResult() const { return training_; }
+  const PaperConfig& config() const { return model_.config; }
+
+ private:
+  PaperModel model_;
+  nlohmann::json model_json_;
+  std::optional<TrainingResult> training_;
+};
+
+/// A PairResult of CompareNodes as the interface's PairScore (features in features()' order).
+PairScore toPairScore(const PairResult& pair);
+
+MatcherInfo paperInfo();
+
+}  // namespace mineloop::matcher
