@@ -21,6 +21,7 @@ import numpy as np
 sys.dont_write_bytecode = True  # keep the source tree clean
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import plotlib as pl  # noqa: E402
+import plot_matchers  # noqa: E402
 from plotlib import InputError  # noqa: E402
 
 import matplotlib.pyplot as plt  # noqa: E402
@@ -1017,6 +1018,8 @@ def write_report(data, figs):
         if role not in roles:
             L.append(f"No {ROLE_TITLES[role].lower()} figure: the run has no such pair.")
             L.append("")
+    if data.get("matchers") is not None:
+        L += plot_matchers.markdown(data["matchers"])
     pl.write_text(os.path.join(data["dir"], "report.md"), "\n".join(L).rstrip() + "\n")
 
 
@@ -1028,14 +1031,29 @@ def main(argv):
               file=sys.stderr)
         return 2
     pl.setup_style()
-    data = load_all(argv[0])
-    figdir = os.path.join(data["dir"], "figures")
-    os.makedirs(figdir, exist_ok=True)
+    summary = pl.read_json(os.path.join(argv[0], "summary.json"))
+    matchers = plot_matchers.load(argv[0], summary if isinstance(summary, dict) else {})
+    figdir = os.path.join(argv[0], "figures")
     written = set()
 
     def save(fig, name):
+        os.makedirs(figdir, exist_ok=True)
         pl.save_png(fig, os.path.join(figdir, name))
         written.add(name)
+
+    if isinstance(summary, dict) and (summary.get("format") == "mineloop.grade/1"
+                                      or summary.get("matcher", "paper") != "paper"):
+        # Scores graded from outside, or a run led by another matcher: the side-by-side part.
+        if matchers is None:
+            raise InputError(os.path.join(argv[0], "report", "matchers.csv"), "missing")
+        save(plot_matchers.fig_pr(matchers), "matchers_pr.png")
+        save(plot_matchers.fig_roc(matchers), "matchers_roc.png")
+        title = summary.get("name") or summary.get("scores") or argv[0]
+        L = [f"# mineloop report: {title}", ""] + plot_matchers.markdown(matchers)
+        pl.write_text(os.path.join(argv[0], "report.md"), "\n".join(L).rstrip() + "\n")
+        return 0
+    data = load_all(argv[0])
+    data["matchers"] = matchers
 
     save(fig_map(data), "map.png")
     save(fig_funnel(data), "funnel.png")
@@ -1050,6 +1068,9 @@ def main(argv):
     save(fig_roc_pr(data), "roc_pr.png")
     for o in data["overlays"]:
         save(fig_overlay(o), f"overlay_{o['role']}.png")
+    if matchers is not None:
+        save(plot_matchers.fig_pr(matchers), "matchers_pr.png")
+        save(plot_matchers.fig_roc(matchers), "matchers_roc.png")
     # Figures of an earlier run that this run does not produce would be misleading.
     for name in sorted(os.listdir(figdir)):
         if name in written or not name.endswith(".png"):

@@ -5,12 +5,10 @@
 #include <string>
 #include <vector>
 
+#include "results/funnel.hpp"
+
 namespace mineloop::results {
 
-struct FunnelRow {
-  std::string stage;
-  int incorrect = 0, correct = 0;
-};
 
 /// What a run is judged on (from its summary.json).
 struct RunRecord {

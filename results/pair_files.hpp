@@ -1,0 +1,44 @@
+#pragma once
+/// The two per-pair files, defined once here for every writer and reader:
+/// - scores.csv, the exchange format of any matcher (built-in or an outside program):
+///   i,j,score[,accepted][,x,y,z,roll,pitch,yaw]; `mineloop grade` reads it.
+/// - pairs.csv, a matcher's own table: i,j,truth,stage, its named features, then the
+///   transform (target node frame from source node frame: x, y, z [m], roll, pitch, yaw [rad]).
+#include <string>
+#include <vector>
+
+#include "matcher/matcher.hpp"
+
+namespace mineloop::results {
+
+/// The transform's columns, after a file's other columns.
+const std::vector<std::string>& transformColumns();
+
+/// scores.csv of `pairs` (full precision: reading it back gives the same doubles), with the
+/// accepted column, and the transform columns when `with_transform`.
+std::string scoresCsv(const std::vector<matcher::PairScore>& pairs, bool with_transform);
+
+struct ScoresFile {
+  std::vector<matcher::PairScore> pairs;  ///< stage 1 when accepted, 0 when not
+  bool has_accepted = false;              ///< the file gave an operating point
+  bool has_transform = false;
+};
+
+/// Reads a scores.csv for the observations `ids`: every ordered pair of distinct ids exactly
+/// once, in any order. InputError naming `source` and the line: a missing, unknown or
+/// duplicate column, a non-number, an unknown id, a duplicate pair, a missing pair (named).
+/// Scores are finite numbers or -inf ("not compared").
+ScoresFile parseScoresCsv(const std::string& text, const std::string& source,
+                          const std::vector<int>& ids);
+
+/// pairs.csv's header for a matcher's features.
+std::string pairsCsvHeader(const std::vector<matcher::FeatureDecl>& features);
+
+/// pairs.csv: truth from `correct` ([i][j] by position, in the order of `pairs`: i major, j
+/// minor), empty when it is null (an unlabelled data set).
+std::string pairsCsv(const std::vector<matcher::PairScore>& pairs,
+                     const std::vector<std::string>& stages,
+                     const std::vector<matcher::FeatureDecl>& features,
+                     const std::vector<std::vector<char>>* correct);
+
+}  // namespace mineloop::results
