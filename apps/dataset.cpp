@@ -1,10 +1,12 @@
 #include "apps/dataset.hpp"
 
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <sstream>
 
 #include "apps/format.hpp"
+#include "apps/pcd_file.hpp"
 #include "common/error.hpp"
 #include "common/pcd.hpp"
 
@@ -27,91 +29,74 @@ Eigen::Isometry3d poseFromJson(const nlohmann::json& j, const std::string& where
                         jsonNumber(j, "pitch", where), jsonNumber(j, "yaw", where));
 }
 
-}  // namespace
-
-std::size_t correctPairs(const DatasetTruth& truth) {
-  std::size_t c = 0;
-  for (const auto& row : truth.correct)
-    for (const char v : row) c += v != 0;
-  return c;
+/// The 2D map (columns x, y of `map`, local frame [m]) and the 3D scan (x, y, z and
+/// normal_x, normal_y, normal_z of `scan`, node frame [m]) of node `n`. Points with a
+/// non-finite coordinate are dropped (PCL's is_dense = false convention); a non-finite normal
+/// becomes (0, 0, 0), the survey's "no normal".
+void addClouds(const CloudColumns& map, const std::string& map_where, const CloudColumns& scan,
+               const std::string& scan_where, matcher::NodeRecord& n) {
+  const std::vector<float>&mx = column(map, "x", map_where), &my = column(map, "y", map_where);
+  for (std::size_t p = 0; p < mx.size(); ++p) {
+    const Eigen::Vector2d q(mx[p], my[p]);
+    if (q.allFinite()) n.map2d.push_back(q);
+  }
+  const std::vector<float>* c[6] = {
+      &column(scan, "x", scan_where),        &column(scan, "y", scan_where),
+      &column(scan, "z", scan_where),        &column(scan, "normal_x", scan_where),
+      &column(scan, "normal_y", scan_where), &column(scan, "normal_z", scan_where)};
+  for (std::size_t p = 0; p < c[0]->size(); ++p) {
+    const Eigen::Vector3d q((*c[0])[p], (*c[1])[p], (*c[2])[p]);
+    if (!q.allFinite()) continue;
+    const Eigen::Vector3d normal((*c[3])[p], (*c[4])[p], (*c[5])[p]);
+    n.points3d.push_back(q);
+    n.normals3d.push_back(normal.allFinite() ? normal : Eigen::Vector3d::Zero());
+  }
 }
 
-Dataset parseDataset(const FileReader& read, const std::string& source, bool labels) {
-  Dataset ds;
-  ds.source = source;
-  const std::string obs_name = source + "/observations.json";
-  const nlohmann::json doc = parseJson(read("observations.json"), obs_name);
-  const std::string format = jsonString(doc, "format", obs_name);
-  if (format != "mineloop.observations/1")
-    throw InputError(obs_name + ": unknown format \"" + format + "\"");
-  const nlohmann::json& list = jsonField(doc, "observations", obs_name);
-  if (!list.is_array()) throw InputError(obs_name + ": \"observations\" is not a list");
-  std::map<int, std::size_t> index_of;
-  for (std::size_t k = 0; k < list.size(); ++k) {
-    const nlohmann::json& o = list[k];
-    const std::string where = obs_name + ": observation " + std::to_string(k);
-    matcher::NodeRecord n;
-    // Sensed fields only; "truth" is read below, for grading.
-    n.id = static_cast<int>(jsonNumber(o, "id", where));
-    n.degree = static_cast<int>(jsonNumber(o, "degree", where));
-    n.radius = jsonNumber(o, "radius_m", where);
-    const nlohmann::json& pos = jsonField(o, "node_local", where);
-    if (!pos.is_array() || pos.size() != 2 || !pos[0].is_number() || !pos[1].is_number())
-      throw InputError(where + ": \"node_local\" is not [x, y]");
-    n.position = Eigen::Vector2d(pos[0].get<double>(), pos[1].get<double>());
-    const std::string map_name = jsonString(o, "map2d", where),
-                      scan_name = jsonString(o, "scan3d", where);
-    const CloudColumns map = decodePcd(read(map_name));
-    const std::vector<float>&mx = column(map, "x", source + "/" + map_name),
-          &my = column(map, "y", source + "/" + map_name);
-    for (std::size_t p = 0; p < mx.size(); ++p) n.map2d.emplace_back(mx[p], my[p]);
-    const CloudColumns scan = decodePcd(read(scan_name));
-    const std::string sw = source + "/" + scan_name;
-    const std::vector<float>* c[6] = {&column(scan, "x", sw),        &column(scan, "y", sw),
-                                      &column(scan, "z", sw),        &column(scan, "normal_x", sw),
-                                      &column(scan, "normal_y", sw), &column(scan, "normal_z", sw)};
-    for (std::size_t p = 0; p < c[0]->size(); ++p) {
-      n.points3d.emplace_back((*c[0])[p], (*c[1])[p], (*c[2])[p]);
-      n.normals3d.emplace_back((*c[3])[p], (*c[4])[p], (*c[5])[p]);
-    }
-    if (!index_of.emplace(n.id, ds.nodes.size()).second)
-      throw InputError(where + ": id " + std::to_string(n.id) + " appears twice");
-    const Eigen::Vector2d node_local = n.position;
-    ds.nodes.push_back(std::move(n));
-    Eigen::Vector3d odom = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
-    if (o.contains("odom_local")) {
-      const std::string wo = where + ": odom_local";
-      const nlohmann::json& od = o["odom_local"];
-      odom = {jsonNumber(od, "x", wo), jsonNumber(od, "y", wo), jsonNumber(od, "yaw", wo)};
-    }
-    ds.odom_local.push_back(odom);
-    // Truth, for grading only.
-    const nlohmann::json no_truth = nlohmann::json::object();
-    const nlohmann::json& t = o.contains("truth") ? o["truth"] : no_truth;
-    auto truthInt = [&](const char* key, int unknown) {
-      return t.is_object() && t.contains(key) && t[key].is_number() ? t[key].get<int>() : unknown;
-    };
-    ds.truth.degree.push_back(truthInt("degree", 0));
-    ds.truth.junction.push_back(truthInt("junction", -1));
-    if (t.is_object() && t.contains("T_world_vehicle")) {
-      const Eigen::Isometry3d T_world_vehicle =
-          poseFromJson(t["T_world_vehicle"], where + ": truth.T_world_vehicle");
-      ds.truth.T_world_vehicle.push_back(T_world_vehicle);
-      ds.truth.T_world_node.push_back(T_world_vehicle *
-                                      Eigen::Translation3d(node_local.x(), node_local.y(), 0.0));
-    }
+/// The sensed fields of observation `o`: what the matcher gets.
+matcher::NodeRecord readNode(const nlohmann::json& o, const std::string& where,
+                             const CloudReader& clouds, const std::string& source) {
+  matcher::NodeRecord n;
+  n.id = static_cast<int>(jsonNumber(o, "id", where));
+  n.degree = static_cast<int>(jsonNumber(o, "degree", where));
+  n.radius = jsonNumber(o, "radius_m", where);
+  const nlohmann::json& pos = jsonField(o, "node_local", where);
+  if (!pos.is_array() || pos.size() != 2 || !pos[0].is_number() || !pos[1].is_number())
+    throw InputError(where + ": \"node_local\" is not [x, y]");
+  n.position = Eigen::Vector2d(pos[0].get<double>(), pos[1].get<double>());
+  const std::string map_name = jsonString(o, "map2d", where),
+                    scan_name = jsonString(o, "scan3d", where);
+  const CloudColumns map = clouds(map_name);  // read in this order: the first bad file is named
+  const CloudColumns scan = clouds(scan_name);
+  addClouds(map, source + "/" + map_name, scan, source + "/" + scan_name, n);
+  return n;
+}
+
+/// Observation `o`'s truth, when it has one (grading only): true degree, junction and pose.
+void readTruth(const nlohmann::json& o, const std::string& where, const Eigen::Vector2d& node_local,
+               DatasetTruth& truth) {
+  const nlohmann::json no_truth = nlohmann::json::object();
+  const nlohmann::json& t = o.contains("truth") ? o["truth"] : no_truth;
+  auto truthInt = [&](const char* key, int unknown) {
+    return t.is_object() && t.contains(key) && t[key].is_number() ? t[key].get<int>() : unknown;
+  };
+  truth.degree.push_back(truthInt("degree", 0));
+  truth.junction.push_back(truthInt("junction", -1));
+  if (t.is_object() && t.contains("T_world_vehicle")) {
+    const Eigen::Isometry3d T_world_vehicle =
+        poseFromJson(t["T_world_vehicle"], where + ": truth.T_world_vehicle");
+    truth.T_world_vehicle.push_back(T_world_vehicle);
+    truth.T_world_node.push_back(T_world_vehicle *
+                                 Eigen::Translation3d(node_local.x(), node_local.y(), 0.0));
   }
-  ds.truth.poses = ds.truth.T_world_vehicle.size() == ds.nodes.size();
-  if (!ds.truth.poses) {
-    ds.truth.T_world_vehicle.clear();
-    ds.truth.T_world_node.clear();
-  }
-  ds.provenance = {{"source", source}, {"observations", ds.nodes.size()}};
-  if (!labels) return ds;
-  // pairs_truth.csv: i,j,match,same_degree for every ordered pair.
-  const std::size_t n = ds.nodes.size();
-  ds.truth.correct.assign(n, std::vector<char>(n, 0));
-  std::istringstream csv(read("pairs_truth.csv"));
+}
+
+/// pairs_truth.csv: i,j,match,same_degree for every ordered pair.
+void readLabels(const std::string& csv_text, const std::string& source,
+                const std::map<int, std::size_t>& index_of, DatasetTruth& truth) {
+  const std::size_t n = index_of.size();
+  truth.correct.assign(n, std::vector<char>(n, 0));
+  std::istringstream csv(csv_text);
   std::string line;
   std::getline(csv, line);
   if (line.rfind("i,j,match", 0) != 0)
@@ -126,10 +111,72 @@ Dataset parseDataset(const FileReader& read, const std::string& source, bool lab
       throw InputError(source + "/pairs_truth.csv: line " + std::to_string(row) +
                        " is not i,j,0|1 of known ids");
     }
-    ds.truth.correct[index_of[i]][index_of[j]] = static_cast<char>(match);
+    truth.correct[index_of.at(i)][index_of.at(j)] = static_cast<char>(match);
   }
-  ds.truth.labelled = true;
+  truth.labelled = true;
+}
+
+}  // namespace
+
+std::size_t correctPairs(const DatasetTruth& truth) {
+  std::size_t c = 0;
+  for (const auto& row : truth.correct)
+    for (const char v : row) c += v != 0;
+  return c;
+}
+
+Dataset parseDataset(const FileReader& read, const CloudReader& clouds, const std::string& source,
+                     bool labels) {
+  Dataset ds;
+  ds.source = source;
+  const std::string obs_name = source + "/observations.json";
+  const nlohmann::json doc = parseJson(read("observations.json"), obs_name);
+  const std::string format = jsonString(doc, "format", obs_name);
+  if (format != "mineloop.observations/1")
+    throw InputError(obs_name + ": unknown format \"" + format + "\"");
+  const nlohmann::json& list = jsonField(doc, "observations", obs_name);
+  if (!list.is_array()) throw InputError(obs_name + ": \"observations\" is not a list");
+  std::map<int, std::size_t> index_of;
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    const nlohmann::json& o = list[k];
+    const std::string where = obs_name + ": observation " + std::to_string(k);
+    // Sensed fields only; "truth" is read apart, for grading.
+    matcher::NodeRecord n = readNode(o, where, clouds, source);
+    if (!index_of.emplace(n.id, ds.nodes.size()).second)
+      throw InputError(where + ": id " + std::to_string(n.id) + " appears twice");
+    const Eigen::Vector2d node_local = n.position;
+    ds.nodes.push_back(std::move(n));
+    Eigen::Vector3d odom = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+    if (o.contains("odom_local")) {
+      const std::string wo = where + ": odom_local";
+      const nlohmann::json& od = o["odom_local"];
+      odom = {jsonNumber(od, "x", wo), jsonNumber(od, "y", wo), jsonNumber(od, "yaw", wo)};
+    }
+    ds.odom_local.push_back(odom);
+    readTruth(o, where, node_local, ds.truth);
+  }
+  ds.truth.poses = ds.truth.T_world_vehicle.size() == ds.nodes.size();
+  if (!ds.truth.poses) {
+    ds.truth.T_world_vehicle.clear();
+    ds.truth.T_world_node.clear();
+  }
+  ds.provenance = {{"source", source}, {"observations", ds.nodes.size()}};
+  if (labels) readLabels(read("pairs_truth.csv"), source, index_of, ds.truth);
   return ds;
+}
+
+Dataset parseDataset(const FileReader& read, const std::string& source, bool labels) {
+  return parseDataset(
+      read,
+      [&](const std::string& name) {
+        const std::string bytes = read(name);
+        try {
+          return decodePcd(bytes);
+        } catch (const InputError& e) {
+          throw InputError(source + "/" + name + ": " + e.what());
+        }
+      },
+      source, labels);
 }
 
 Dataset loadDataset(const std::filesystem::path& dir_in, bool require_labels) {
@@ -139,6 +186,7 @@ Dataset loadDataset(const std::filesystem::path& dir_in, bool require_labels) {
     throw InputError(dir_in.string() + ": no observations.json (not a data set)");
   const bool labels = require_labels || std::filesystem::exists(dir / "pairs_truth.csv");
   Dataset ds = parseDataset([&](const std::string& name) { return readFile(dir / name); },
+                            [&](const std::string& name) { return readPcdFile(dir / name); },
                             dir.string(), labels);
   // Provenance from the run's summary beside the data set, when there is one.
   const std::filesystem::path summary = dir.parent_path() / "summary.json";

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "apps/output.hpp"
+#include "common/pcd.hpp"
 #include "matcher/node.hpp"
 
 namespace mineloop::app {
@@ -44,15 +45,29 @@ struct Dataset {
 /// when it is missing.
 using FileReader = std::function<std::string(const std::string& name)>;
 
-/// Parses observations.json, its PCDs and (when `labels`) pairs_truth.csv. InputError names
-/// the file and what is wrong.
+/// Returns the cloud of a data-set PCD by name (e.g. "map2d_000.pcd"); throws InputError
+/// naming the file when it is missing or corrupt.
+using CloudReader = std::function<CloudColumns(const std::string& name)>;
+
+/// Parses observations.json (through `read`), its PCDs (through `clouds`) and (when `labels`)
+/// pairs_truth.csv. Only the sensed fields are required (docs/dataset.md): "truth" and
+/// "odom_local" are optional. Points with a non-finite coordinate are dropped, and a
+/// non-finite normal becomes (0, 0, 0) (no normal). InputError names the file and what is
+/// wrong.
+Dataset parseDataset(const FileReader& read, const CloudReader& clouds, const std::string& source,
+                     bool labels);
+
+/// The same, with the PCDs decoded from `read`'s bytes by decodePcd (the project's own binary
+/// PCD, as the survey writes it).
 Dataset parseDataset(const FileReader& read, const std::string& source, bool labels);
 
-/// A data set on disk: DIR/dataset/ or DIR itself. Labels are read when pairs_truth.csv exists
+/// A data set on disk: DIR/dataset/ or DIR itself, its PCDs read by PCL's reader (any PCD
+/// encoding and field type, readPcdFile). Labels are read when pairs_truth.csv exists
 /// (required when `require_labels`).
 Dataset loadDataset(const std::filesystem::path& dir, bool require_labels);
 
-/// The data set staged under `prefix` ("dataset/") of `files`, as it would be read from disk.
+/// The data set staged under `prefix` ("dataset/") of `files`, as it would be read from disk
+/// (the run's own binary PCDs, decoded by decodePcd).
 Dataset datasetFromFiles(const OutputSet& files, const std::string& prefix,
                          const std::string& source);
 
