@@ -8,7 +8,9 @@ add_library(mineloop_app
   survey_files.cpp
   format.cpp
   dataset.cpp
+  pcd_file.cpp     # the only file that includes PCL (any PCD encoding)
   matching.cpp
+  experiment.cpp   # `mineloop run`: surveys, then every matcher under both protocols
   report.cpp
   regress.cpp
   sweep.cpp
@@ -18,7 +20,9 @@ add_library(mineloop_app
 target_link_libraries(mineloop_app
   PUBLIC mineloop_worldgen mineloop_sensors mineloop_robot mineloop_matcher mineloop_results
          nlohmann_json::nlohmann_json
-  PRIVATE mineloop_warnings yaml-cpp TBB::tbb MPI::MPI_C HDF5::HDF5)
+  PRIVATE mineloop_warnings yaml-cpp TBB::tbb MPI::MPI_C HDF5::HDF5 pcl_io pcl_common)
+target_include_directories(mineloop_app SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+set_source_files_properties(pcd_file.cpp PROPERTIES COMPILE_OPTIONS "-Wno-pedantic")
 
 add_executable(mineloop main.cpp)
 target_link_libraries(mineloop PRIVATE mineloop_app mineloop_warnings CLI11::CLI11)

@@ -9,6 +9,7 @@
 
 #include "apps/format.hpp"
 #include "apps/matching.hpp"
+#include "matcher/paper_model.hpp"
 #include "apps/output.hpp"
 #include "common/error.hpp"
 
@@ -445,10 +446,16 @@ void runExportCommand(const std::vector<std::string>& paths, const std::string& 
     throw InputError("--set applies to the in-sample training only; " + model_file +
                      " carries its own settings");
   ExportModel info;
-  LoadedModel model;
+  matcher::PaperModel model;
   const std::string model_text = model_file.empty() ? "" : readFile(model_file);
-  if (!model_file.empty()) model = modelFromJson(model_text, model_file);
-  const MatcherConfig config = matcherConfigFromOverrides(overrides);
+  if (!model_file.empty()) {
+    const nlohmann::json j = parseJson(model_text, model_file);
+    if (j.value("matcher", "paper") != "paper")
+      throw InputError(model_file + ": a model of \"" + j.value("matcher", "") +
+                       "\"; the export holds the paper matcher's values");
+    model = matcher::paperModelFromJson(j, model_file);
+  }
+  const matcher::ParamValues params = matcherParamsFromOverrides("paper", overrides);
   std::vector<Dataset> sets;
   for (const std::string& p : paths) {
     Dataset ds = loadDataset(p, false);
@@ -466,20 +473,22 @@ void runExportCommand(const std::vector<std::string>& paths, const std::string& 
   std::vector<const Dataset*> ptrs;
   for (const Dataset& d : sets) ptrs.push_back(&d);
   if (model_file.empty()) {
-    const TrainRun tr = trainOn(ptrs, config);
+    const TrainedMatcher tr = trainMatcher("paper", params, ptrs);
     // Matched with the model as written, as `mineloop run` does.
-    model = modelFromJson(tr.model.dump(), "the in-sample model");
+    model = matcher::paperModelFromJson(tr.model, "the in-sample model");
     info = {"in_sample", "", tr.model};
     train_seconds = tr.seconds;
   } else {
     info = {"given", model_file, parseJson(model_text, model_file)};
   }
   auto t1 = std::chrono::steady_clock::now();
-  std::vector<MatchRun> runs;
-  for (const Dataset& d : sets) runs.push_back(matchDataset(d, model));
+  std::vector<std::vector<matcher::PairResult>> runs;
+  for (const Dataset& d : sets)
+    runs.push_back(matcher::matchAll(matcher::prepareNodes(d.nodes, model.config.prepare),
+                                     model.model, model.config.match));
   const double match_seconds = secondsSince(t1);
   std::vector<ExportedSet> exported;
-  for (std::size_t k = 0; k < sets.size(); ++k) exported.push_back({&sets[k], &runs[k].pairs});
+  for (std::size_t k = 0; k < sets.size(); ++k) exported.push_back({&sets[k], &runs[k]});
   t1 = std::chrono::steady_clock::now();
   writeExportFile(out_file, exported, info);
   const double write_seconds = secondsSince(t1);
@@ -487,7 +496,7 @@ void runExportCommand(const std::vector<std::string>& paths, const std::string& 
     std::size_t observations = 0, pairs = 0, correct = 0;
     for (std::size_t k = 0; k < sets.size(); ++k) {
       observations += sets[k].nodes.size();
-      pairs += runs[k].pairs.size();
+      pairs += runs[k].size();
       correct += correctPairs(sets[k].truth);
     }
     std::ostringstream r;

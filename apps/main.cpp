@@ -2,6 +2,7 @@
 // bad input into a message and exit code 2.
 #include <CLI/CLI.hpp>
 
+#include <charconv>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -14,6 +15,7 @@
 #include <chrono>
 
 #include "apps/commands.hpp"
+#include "apps/experiment.hpp"
 #include "apps/export.hpp"
 #include "apps/format.hpp"
 #include "apps/matching.hpp"
@@ -30,16 +32,19 @@ namespace {
 struct Common {
   std::string scenario;
   std::string out_dir;
-  std::optional<std::int64_t> seed;
+  std::optional<std::string> seed;  ///< text: CLI11 would clamp an out-of-range number
   std::optional<std::uint64_t> checkedSeed() const {
-    if (seed && *seed < 0) {
-      throw mineloop::InputError("--seed " + std::to_string(*seed) + " is out of range [0, " +
-                                 std::to_string(INT64_MAX) + "]");
-    }
-    return seed ? std::optional<std::uint64_t>(static_cast<std::uint64_t>(*seed)) : std::nullopt;
+    if (!seed) return std::nullopt;
+    std::int64_t v = 0;
+    const auto r = std::from_chars(seed->data(), seed->data() + seed->size(), v);
+    if (r.ec == std::errc() && r.ptr == seed->data() + seed->size() && v >= 0)
+      return static_cast<std::uint64_t>(v);
+    throw mineloop::InputError("--seed " + *seed + ": expected an integer in [0, " +
+                               std::to_string(INT64_MAX) + "]");
   }
   std::vector<std::string> sets;
-  bool no_report = false;  ///< `run` only
+  bool no_report = false;             ///< `run` only
+  std::vector<std::string> matchers;  ///< `run` only
 };
 
 void addCommon(CLI::App* cmd, Common& c) {
@@ -242,19 +247,24 @@ int sweep(const SweepOptions& o) {
 int runAll(const Common& c) {
   using namespace mineloop::app;
   const Scenario scenario = loadScenarioFile(c.scenario, c.sets, c.checkedSeed());
-  RunAll run = runAllCommand(scenario, terminalProgress);
+  RunAll run = runAllCommand(scenario, c.matchers, terminalProgress);
   run.files.commit(c.out_dir);
   const auto& s = run.summary;
   std::cout << "ran '" << scenario.name << "' (seed " << scenario.seed << "): " << s["observations"]
             << " observations, " << s["pairs"] << " ordered pairs, " << s["correct_pairs"]
             << " correct; degree accuracy " << s["detection"]["degree_accuracy"] << "\n";
-  for (const char* protocol : {"held_out", "in_sample"}) {
-    if (!s.contains(protocol)) continue;
-    std::cout << "  " << protocol << ":";
-    for (const auto& row : s[protocol]["funnel"])
-      std::cout << " " << row["stage"].get<std::string>() << " " << row["incorrect"] << "/"
-                << row["correct"];
-    std::cout << " (incorrect/correct remaining)\n";
+  for (const MatcherResult& m : run.matchers) {
+    for (const ProtocolRun& p : m.protocols) {
+      std::cout << "  " << m.matcher << " " << p.protocol << ":";
+      for (const auto& row : p.run.summary["funnel"])
+        std::cout << " " << row["stage"].get<std::string>() << " " << row["incorrect"] << "/"
+                  << row["correct"];
+      std::cout << " (incorrect/correct remaining)";
+      if (p.run.grade)
+        std::cout << "; PR AUC " << fixed(p.run.grade->curves.pr_auc, 3) << ", Recall@1 "
+                  << fixed(p.run.grade->recall_at_1, 3);
+      std::cout << "\n";
+    }
   }
   std::cout << "wrote " << c.out_dir
             << "/{summary.json, table1.md, pairs.csv, model.json, dataset/, training/, ...}\n";
@@ -278,6 +288,11 @@ int main(int argc, char** argv) {
       "run", "Run every stage on a scenario: generation, surveys, training, matching");
   addCommon(cmd_run, run);
   cmd_run->add_flag("--no-report", run.no_report, "Skip report.md and its figures");
+  cmd_run
+      ->add_option("--matchers", run.matchers,
+                   "Matchers to grade side by side on the same surveys, comma separated (the "
+                   "first one's files at the top level; default: the scenario's matcher.kind)")
+      ->delimiter(',');
   CLI::App* cmd_survey = app.add_subcommand(
       "survey", "Drive the robot through the mine: data set of node observations, OctoMap, tracks");
   addCommon(cmd_survey, survey_opts);
@@ -296,6 +311,9 @@ int main(int argc, char** argv) {
       ->required();
   cmd_train->add_option("-o,--out", train_out, "Model file to write (model.json)")->required();
   std::vector<std::string> train_sets_overrides;
+  std::string train_matcher = "paper";
+  cmd_train->add_option("--matcher", train_matcher, "Matcher to train (registry name)")
+      ->capture_default_str();
   cmd_train
       ->add_option("--set", train_sets_overrides,
                    "Matcher setting: --set matcher.key=value (repeatable)")
@@ -372,6 +390,16 @@ int main(int argc, char** argv) {
           "--set", export_overrides,
           "Matcher setting of the in-sample training: --set matcher.key=value (repeatable)")
       ->allow_extra_args(false);
+  std::string grade_set, grade_scores, grade_out, grade_name = "external";
+  CLI::App* cmd_grade = app.add_subcommand(
+      "grade", "Grade an outside program's scores (i,j,score[,accepted][,x..yaw]) like a matcher's");
+  cmd_grade->add_option("dataset", grade_set, "Labelled data set directory (DIR or DIR/dataset)")
+      ->required();
+  cmd_grade->add_option("--scores", grade_scores, "CSV of every ordered pair's score")
+      ->required();
+  cmd_grade->add_option("--name", grade_name, "The matcher's name in the summary")
+      ->capture_default_str();
+  cmd_grade->add_option("-o,--out", grade_out, "Output directory")->required();
   CLI::App* cmd_schema =
       app.add_subcommand("schema", "Print every scenario key with type, unit, default and range");
   bool markdown = false;
@@ -390,7 +418,8 @@ int main(int argc, char** argv) {
     if (*cmd_train) {
       std::string report;
       const mineloop::app::OutputSet files =
-          mineloop::app::runTrainCommand(train_sets, train_out, train_sets_overrides, &report);
+          mineloop::app::runTrainCommand(train_sets, train_out, train_matcher,
+                                         train_sets_overrides, &report);
       const std::filesystem::path out(train_out);
       files.commit(out.has_parent_path() ? out.parent_path() : std::filesystem::path("."));
       std::cout << report << "\nwrote " << train_out << "\n";
@@ -405,6 +434,16 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*cmd_report) return report(report_dir);
+    if (*cmd_grade) {
+      std::string report_text;
+      const mineloop::app::OutputSet files =
+          mineloop::app::runGradeCommand(grade_set, grade_scores, grade_name, &report_text);
+      files.commit(grade_out);
+      mineloop::app::runPlotScript("plot_report.py", grade_out);
+      std::cout << report_text << "\nwrote " << grade_out
+                << "/{summary.json, scores.csv, report.md, figures/}\n";
+      return 0;
+    }
     if (*cmd_sweep) {
       if (sweep_opts.out_dir.empty() && !sweep_opts.dry_run)
         throw mineloop::InputError("sweep: -o,--out is required");

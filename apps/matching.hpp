@@ -1,62 +1,53 @@
 #pragma once
-/// The matching stage: training per-degree models, matching a data set's pairs, the funnel of
-/// the paper's Table 1, and `mineloop run` end to end (test mine, training mines, both
-/// protocols).
+/// The matching stage for any matcher of the registry: training on labelled data sets into a
+/// model file, scoring a data set's ordered pairs, grading them when it is labelled, and the
+/// files of each (model.json, scores.csv, pairs.csv); the paper's Table 1; the `train`,
+/// `match` and `grade` commands.
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "apps/dataset.hpp"
 #include "apps/output.hpp"
-#include "apps/scenario.hpp"
-#include "matcher/training.hpp"
-#include "robot/survey.hpp"
+#include "matcher/registry.hpp"
+#include "results/grading.hpp"
 
 namespace mineloop::app {
 
-struct MatcherConfig {
-  matcher::PrepareSettings prepare;
-  matcher::MatchSettings match;
-  matcher::TrainingSettings training;
+/// Declared values of `kind` with `matcher.*` overrides (key=value, the scenario's keys:
+/// matcher.NAME for the paper, matcher.KIND.NAME for the others); InputError for any other key.
+matcher::ParamValues matcherParamsFromOverrides(const std::string& kind,
+                                                const std::vector<std::string>& overrides);
+
+struct TrainedMatcher {
+  std::unique_ptr<matcher::Matcher> matcher;  ///< loaded from `model`, as a model file would be
+  nlohmann::json model;                       ///< model.json, with the training provenance
+  double seconds = 0.0;                       ///< [s] wall
 };
+/// Builds `kind` with `params` and trains it on labelled data sets.
+TrainedMatcher trainMatcher(const std::string& kind, const matcher::ParamValues& params,
+                            const std::vector<const Dataset*>& sets);
 
-/// The matcher's settings a scenario implies.
-MatcherConfig matcherConfig(const MatcherScenario& scenario);
+/// The truth grading needs, from a labelled data set.
+results::PairTruth pairTruth(const Dataset& dataset);
 
-/// The default scenario's matcher settings with `matcher.*` overrides (key=value); InputError
-/// for any other key.
-MatcherConfig matcherConfigFromOverrides(const std::vector<std::string>& overrides);
-
-/// model.json: settings, per-degree thresholds and classifiers, and the training data's
-/// provenance.
-nlohmann::json modelJson(const matcher::TrainingResult& result, const MatcherConfig& config,
-                         const nlohmann::json& provenance);
-
-struct LoadedModel {
-  matcher::MatcherModel model;
-  MatcherConfig config;
+/// One matcher on one data set: every ordered pair scored, graded when the set is labelled.
+struct MatcherRun {
+  std::string matcher;
+  std::vector<std::string> stages;
+  matcher::ScoreRun scores;
+  double seconds = 0.0;                 ///< [s] wall of scoreAll
+  std::optional<results::Grade> grade;  ///< labelled data sets only
+  std::string pairs_csv, scores_csv;
+  /// summary.json's entry: the grade's figures and the time per pair and per query.
+  nlohmann::json summary;
 };
-/// Reads what modelJson writes; InputError names `source` and what is wrong.
-LoadedModel modelFromJson(const std::string& text, const std::string& source);
+MatcherRun runMatcher(const matcher::Matcher& matcher, const Dataset& dataset);
 
-struct TrainRun {
-  matcher::TrainingResult result;
-  nlohmann::json model;  ///< model.json
-  double seconds = 0.0;  ///< [s] wall
-};
-/// Trains on labelled data sets.
-TrainRun trainOn(const std::vector<const Dataset*>& sets, const MatcherConfig& config);
-
-struct MatchRun {
-  std::vector<matcher::PairResult> pairs;
-  matcher::MatchTiming timing;
-  double prepare_seconds = 0.0;
-  nlohmann::json funnel;      ///< [{stage, incorrect, correct}] (Table 1's rows)
-  nlohmann::json per_degree;  ///< {"3": funnel, ...} by the source node's true degree
-  std::string pairs_csv;
-};
-/// Every ordered pair of the data set through CompareNodes; graded when it is labelled.
-MatchRun matchDataset(const Dataset& dataset, const LoadedModel& model);
+/// {train, <each step of the matcher>, match_total} [s].
+nlohmann::json timingJson(const MatcherRun& run, double train_seconds);
 
 /// The paper's Table 1 (Bruceton, in sample) as a funnel: [{stage, incorrect, correct}].
 nlohmann::json paperFunnel();
@@ -66,22 +57,20 @@ std::string table1Markdown(
     const std::string& title, const std::vector<std::pair<std::string, nlohmann::json>>& funnels,
     const std::vector<std::pair<std::string, nlohmann::json>>& per_degree_funnels);
 
-/// `mineloop train DATASET... -o FILE`: model.json staged under FILE's name, with the
-/// matcher's settings from `matcher.*` overrides (key=value).
+/// `mineloop train DATASET... -o FILE [--matcher NAME]`: model.json staged under FILE's name,
+/// with the matcher's settings from `matcher.*` overrides (key=value).
 OutputSet runTrainCommand(const std::vector<std::string>& datasets, const std::string& out_file,
-                          const std::vector<std::string>& overrides, std::string* report);
+                          const std::string& kind, const std::vector<std::string>& overrides,
+                          std::string* report);
 
-/// `mineloop match DATASET --model FILE`: pairs.csv, summary.json, table1.md.
+/// `mineloop match DATASET --model FILE`: pairs.csv, scores.csv, summary.json, and for the
+/// paper table1.md. The model file says which matcher it is.
 OutputSet runMatchCommand(const std::string& dataset, const std::string& model_file,
                           std::string* report);
 
-/// `mineloop run SCENARIO`: generation and survey of the test mine, surveys of the training
-/// mines (training/mine_K/), training, matching under both protocols.
-struct RunAll {
-  OutputSet files;
-  nlohmann::json summary;
-};
-RunAll runAllCommand(const Scenario& scenario,
-                     const std::function<robot::SurveyProgress(const std::string&)>& progress);
+/// `mineloop grade DATASET --scores FILE.csv`: an outside program's scores graded exactly
+/// like a built-in matcher's (summary.json with the same keys).
+OutputSet runGradeCommand(const std::string& dataset, const std::string& scores_file,
+                          const std::string& name, std::string* report);
 
 }  // namespace mineloop::app

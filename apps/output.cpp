@@ -9,6 +9,10 @@
 
 namespace mineloop::app {
 
+void OutputSet::addAll(const OutputSet& other, const std::string& prefix) {
+  for (const auto& [name, bytes] : other.files_) files_.emplace_back(prefix + name, bytes);
+}
+
 void OutputSet::add(std::string name, std::string bytes) {
   files_.emplace_back(std::move(name), std::move(bytes));
 }

@@ -12,6 +12,8 @@ class OutputSet {
  public:
   /// Stage one file (path relative to the output directory).
   void add(std::string name, std::string bytes);
+  /// Stage every file of `other`, its names prefixed by `prefix`.
+  void addAll(const OutputSet& other, const std::string& prefix = "");
   /// Creates the directory and commits every staged file atomically, one by one.
   void commit(const std::filesystem::path& dir) const;
   const std::vector<std::pair<std::string, std::string>>& files() const { return files_; }

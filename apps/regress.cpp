@@ -1,5 +1,6 @@
 #include "apps/regress.hpp"
 
+#include "apps/experiment.hpp"
 #include "apps/format.hpp"
 #include "apps/output.hpp"
 #include "common/error.hpp"
@@ -12,16 +13,24 @@ results::RunRecord runRecord(const nlohmann::json& summary, const std::string& w
   r.correct_pairs = static_cast<int>(jsonNumber(summary, "correct_pairs", where));
   r.degree_accuracy =
       jsonNumber(jsonField(summary, "detection", where), "degree_accuracy", where + ": detection");
-  for (const char* protocol : {"held_out", "in_sample"}) {
-    if (!summary.contains(protocol)) continue;
-    const std::string at = where + ": " + protocol;
-    const nlohmann::json& funnel = jsonField(summary[protocol], "funnel", at);
+  // The first matcher's protocols under their plain names (the keys summary.json has always
+  // had), every graded matcher's as "NAME/protocol".
+  const auto add = [&](const std::string& name, const nlohmann::json& block, const std::string& at) {
+    const nlohmann::json& funnel = jsonField(block, "funnel", at);
     if (!funnel.is_array()) throw InputError(at + ": \"funnel\" is not a list");
     for (const nlohmann::json& row : funnel)
-      r.protocols[protocol].push_back({jsonString(row, "stage", at),
-                                       static_cast<int>(jsonNumber(row, "incorrect", at)),
-                                       static_cast<int>(jsonNumber(row, "correct", at))});
-  }
+      r.protocols[name].push_back({jsonString(row, "stage", at),
+                                   static_cast<int>(jsonNumber(row, "incorrect", at)),
+                                   static_cast<int>(jsonNumber(row, "correct", at))});
+  };
+  for (const char* protocol : {kHeldOut, kInSample})
+    if (summary.contains(protocol)) add(protocol, summary[protocol], where + ": " + protocol);
+  if (summary.contains("matchers") && summary["matchers"].is_object())
+    for (const auto& [name, protocols] : summary["matchers"].items())
+      for (const char* protocol : {kHeldOut, kInSample})
+        if (protocols.contains(protocol))
+          add(name + "/" + protocol, protocols[protocol],
+              where + ": matchers." + name + "." + protocol);
   if (r.protocols.empty()) throw InputError(where + ": no held_out or in_sample funnel");
   return r;
 }
@@ -34,10 +43,17 @@ nlohmann::json referenceJson(const nlohmann::json& summary, const std::string& w
   ref["seed"] = summary.value("seed", 0);
   for (const char* key : {"observations", "pairs", "correct_pairs", "detection"})
     if (summary.contains(key)) ref[key] = summary[key];
-  for (const char* protocol : {"held_out", "in_sample"})
-    if (summary.contains(protocol))
-      ref[protocol] = {{"funnel", summary[protocol]["funnel"]},
-                       {"per_degree", summary[protocol].value("per_degree", nlohmann::json())}};
+  const auto funnels = [](const nlohmann::json& block) {
+    return nlohmann::json{{"funnel", block["funnel"]},
+                          {"per_degree", block.value("per_degree", nlohmann::json())}};
+  };
+  for (const char* protocol : {kHeldOut, kInSample})
+    if (summary.contains(protocol)) ref[protocol] = funnels(summary[protocol]);
+  if (summary.contains("matchers"))
+    for (const auto& [name, protocols] : summary["matchers"].items())
+      for (const char* protocol : {kHeldOut, kInSample})
+        if (protocols.contains(protocol))
+          ref["matchers"][name][protocol] = funnels(protocols[protocol]);
   return ref;
 }
 

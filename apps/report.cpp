@@ -16,7 +16,9 @@
 #include "apps/format.hpp"
 #include "apps/matching.hpp"
 #include "common/error.hpp"
+#include "matcher/paper_matcher.hpp"
 #include "results/curves.hpp"
+#include "results/pair_files.hpp"
 #include "results/pairs.hpp"
 
 namespace mineloop::app {
@@ -68,9 +70,8 @@ struct PairsFile {
 
 /// pairs.csv as `mineloop match` writes it (labelled).
 PairsFile readPairs(const std::filesystem::path& path) {
-  const std::string header =
-      "i,j,truth,stage,radius_diff_m,mse2d_m2,mse3d_m2,normal_angle_rad,xi2d,xi3d,"
-      "probability,status2d,status3d,x,y,z,roll,pitch,yaw";
+  const std::string header = results::pairsCsvHeader(
+      matcher::PaperMatcher(matcher::ParamValues(matcher::paperParams())).features());
   const std::string where = path.string();
   PairsFile f;
   for (const auto& r : csvRows(readFile(path), header, where)) {
@@ -261,7 +262,65 @@ void addOverlays(const std::string& protocol, const PairsFile& f, const Dataset&
   files.add("report/overlays.json", nlohmann::json{{"pairs", list}}.dump(2) + "\n");
 }
 
+/// Every matcher's grade of a run, from its scores file and the data set's truth.
+std::vector<GradedMatcher> gradedMatchers(const std::filesystem::path& dir,
+                                          const nlohmann::json& summary, const Dataset& ds) {
+  std::vector<GradedMatcher> out;
+  if (!summary.contains("matchers")) return out;
+  const results::PairTruth truth = pairTruth(ds);
+  for (const auto& [name, protocols] : summary["matchers"].items())
+    for (const auto& [protocol, entry] : protocols.items()) {
+      const std::string where = (dir / "summary.json").string() + ": matchers." + name + "." +
+                                protocol;
+      const std::filesystem::path file = dir / jsonString(entry, "scores_file", where);
+      const results::ScoresFile f =
+          results::parseScoresCsv(readFile(file), file.string(), truth.ids);
+      out.push_back({name, protocol, results::gradePairs(f.pairs, {"accepted"}, truth),
+                     f.has_accepted});
+    }
+  return out;
+}
+
 }  // namespace
+
+OutputSet matcherReport(const std::vector<GradedMatcher>& graded) {
+  std::ostringstream table, curves;
+  table << "matcher,protocol,positives,negatives,roc_auc,pr_auc,max_f1,recall_at_100_precision,"
+           "precision_at_100_recall,recall_at_1,queries,tp,fp,fn,tn,precision,recall,"
+           "transform_pairs,translation_median_m,translation_p95_m,rotation_median_deg,"
+           "rotation_p95_deg\n";
+  curves << "matcher,protocol,curve,threshold,x,y\n";
+  for (const GradedMatcher& m : graded) {
+    const results::Grade& g = m.grade;
+    const results::OperatingPoint& o = g.operating_point;
+    table << m.matcher << ',' << m.protocol << ',' << g.curves.positives << ','
+          << g.curves.negatives << ',' << fixed(g.curves.roc_auc, 6) << ','
+          << fixed(g.curves.pr_auc, 6) << ',' << fixed(g.max_f1, 6) << ','
+          << fixed(g.recall_at_full_precision, 6) << ',' << fixed(g.precision_at_full_recall, 6)
+          << ',' << fixed(g.recall_at_1, 6) << ',' << g.queries << ',';
+    if (m.has_operating_point)
+      table << o.tp << ',' << o.fp << ',' << o.fn << ',' << o.tn << ',' << fixed(o.precision, 6)
+            << ',' << fixed(o.recall, 6) << ',';
+    else
+      table << ",,,,,,";
+    if (g.transform)
+      table << g.transform->pairs << ',' << fixed(g.transform->translation_median_m, 4) << ','
+            << fixed(g.transform->translation_p95_m, 4) << ','
+            << fixed(g.transform->rotation_median_deg, 3) << ','
+            << fixed(g.transform->rotation_p95_deg, 3) << '\n';
+    else
+      table << "0,,,,\n";
+    for (const auto& [name, curve] : {std::pair{"roc", &g.curves.roc}, std::pair{"pr", &g.curves.pr}})
+      for (const results::CurvePoint& q : *curve)
+        curves << m.matcher << ',' << m.protocol << ',' << name << ','
+               << (std::isfinite(q.threshold) ? fixed(q.threshold, 6) : std::string("-inf"))
+               << ',' << fixed(q.x, 6) << ',' << fixed(q.y, 6) << '\n';
+  }
+  OutputSet files;
+  files.add("report/matchers.csv", table.str());
+  files.add("report/matcher_curves.csv", curves.str());
+  return files;
+}
 
 OutputSet reportData(const std::filesystem::path& dir) {
   OutputSet files;
@@ -278,9 +337,11 @@ OutputSet reportData(const std::filesystem::path& dir) {
   files.add("report/nodes.csv", nodesCsv(observations, T_world_odom, obs_path.string()));
 
   const Dataset dataset = loadDataset(dir / "dataset", true);
+  // The paper's own figures (the funnel's curves per degree, the overlays) from its pairs.csv.
+  const bool paper = summary.value("matcher", "paper") == "paper";
   std::vector<std::pair<std::string, PairsFile>> protocols;
   for (const char* protocol : {"held_out", "in_sample"})
-    if (summary.contains(protocol))
+    if (paper && summary.contains(protocol))
       protocols.emplace_back(
           protocol, readPairs(dir / jsonString(summary[protocol], "pairs_file",
                                                (dir / "summary.json").string() + ": " + protocol)));
@@ -288,8 +349,11 @@ OutputSet reportData(const std::filesystem::path& dir) {
     if (f.pairs.size() != dataset.nodes.size() * (dataset.nodes.size() - 1))
       throw InputError(name + " pairs: " + std::to_string(f.pairs.size()) + " rows for " +
                        std::to_string(dataset.nodes.size()) + " observations");
-  addCurves(protocols, dataset.truth.degree, files);
-  addOverlays(protocols.front().first, protocols.front().second, dataset, files);
+  if (paper) {
+    addCurves(protocols, dataset.truth.degree, files);
+    addOverlays(protocols.front().first, protocols.front().second, dataset, files);
+  }
+  files.addAll(matcherReport(gradedMatchers(dir, summary, dataset)));
   return files;
 }
 

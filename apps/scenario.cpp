@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "common/error.hpp"
+#include "matcher/registry.hpp"
 
 namespace mineloop::app {
 namespace {
@@ -110,9 +111,69 @@ Param stringParam(std::string key, std::string desc, Get ref) {
   return p;
 }
 
-const std::vector<Param>& params() {
+/// matcher.kind: a registered matcher's name.
+Param matcherKindParam() {
+  Param p;
+  std::string names;
+  for (const matcher::MatcherInfo& m : matcher::matcherRegistry())
+    names += (names.empty() ? "" : ", ") + m.name;
+  p.info = {"matcher.kind", "string", "", "paper", names,
+            "The matcher `mineloop run` trains and grades (the first one with --matchers)"};
+  p.set = [names](Scenario& s, const YAML::Node& n, const std::string& where) {
+    if (!n.IsScalar()) badType("matcher.kind", n, "a matcher name", where);
+    try {
+      matcher::matcherInfo(n.Scalar());
+    } catch (const InputError& e) {
+      throw InputError(where + ": matcher.kind: " + e.what());
+    }
+    s.matcher.kind = n.Scalar();
+  };
+  p.get = [](const Scenario& s) { return s.matcher.kind; };
+  return p;
+}
+
+/// A parameter a matcher declares: key matcher.NAME for the paper's (the scenario keys it has
+/// always had), matcher.KIND.NAME for every other matcher's.
+Param declaredParam(const std::string& kind, const matcher::ParamDecl& d) {
+  using T = matcher::ParamDecl::Type;
+  const std::string key = kind == "paper" ? "matcher." + d.name : "matcher." + kind + "." + d.name;
+  const auto text = [t = d.type](double v) {
+    return t == T::kBool ? std::string(v != 0.0 ? "true" : "false")
+           : t == T::kInt ? std::to_string(static_cast<long long>(v))
+                          : shortest(v);
+  };
+  Param p;
+  const std::string range = d.type == T::kBool ? "true / false"
+                                               : "[" + text(d.lo) + ", " + text(d.hi) + "]";
+  p.info = {key, d.type == T::kBool ? "bool" : d.type == T::kInt ? "int" : "float", d.unit,
+            text(d.default_value), range, d.doc};
+  p.set = [=](Scenario& s, const YAML::Node& n, const std::string& where) {
+    const std::string t = scalarText(n);
+    double v = 0.0;
+    if (d.type == T::kBool) {
+      if (t != "true" && t != "false") badType(key, n, "true or false", where);
+      v = t == "true" ? 1.0 : 0.0;
+    } else if (d.type == T::kInt) {
+      long long i = 0;
+      const auto r = std::from_chars(t.data(), t.data() + t.size(), i);
+      if (!n.IsScalar() || r.ec != std::errc() || r.ptr != t.data() + t.size())
+        badType(key, n, "an integer", where);
+      v = static_cast<double>(i);
+    } else if (!n.IsScalar() || !YAML::convert<double>::decode(n, v) || !std::isfinite(v)) {
+      badType(key, n, "a number", where);
+    }
+    if (d.type != T::kBool && (v < d.lo || v > d.hi))
+      throw InputError(where + ": " + key + " = " + t + " is out of range " + range +
+                       (d.unit.empty() ? "" : " " + d.unit));
+    s.matcher.params.at(kind).set(d.name, v);
+  };
+  p.get = [=](const Scenario& s) { return text(s.matcher.params.at(kind).get(d.name)); };
+  return p;
+}
+
+std::vector<Param> paramTable() {
   using S = Scenario;
-  static const std::vector<Param> table = {
+  std::vector<Param> table = {
       stringParam("name", "Scenario name, used in reports", [](S& s) -> auto& { return s.name; }),
       intParam<std::uint64_t>("seed", 0, std::numeric_limits<std::int64_t>::max(),
                               "Seed of every random stream of the run",
@@ -287,49 +348,20 @@ const std::vector<Param>& params() {
                  [](S& s) -> auto& { return s.robot.octomap_resolution; }),
       intParam<int>("robot.max_legs", 0, 100000, "Drive only the first legs of the route (0: all)",
                     [](S& s) -> auto& { return s.robot.max_legs; }),
-      // --- matcher (the paper, Sec. 3)
+      // --- matching (`mineloop run`); each matcher's own keys follow from its declarations
       intParam<int>("matcher.training.mines", 0, 64,
                     "Mines surveyed to train on, seeds derived from the scenario's (held-out "
                     "protocol; 0: in-sample only)",
                     [](S& s) -> auto& { return s.matcher.training_mines; }),
-      floatParam("matcher.accept_probability", "", 0.0, 1.0,
-                 "A pair stays a candidate match when the classifier gives P >= this",
-                 [](S& s) -> auto& { return s.matcher.accept_probability; }),
-      intParam<int>("matcher.start_rotations", 1, 64,
-                    "2D TrICP start rotations, 360/n deg apart about the Voronoi nodes",
-                    [](S& s) -> auto& { return s.matcher.start_rotations; }),
-      boolParam("matcher.select_start_by_psi",
-                "Keep the 2D start with the smallest psi(xi) rather than the smallest trimmed "
-                "MSE (the paper's rule)",
-                [](S& s) -> auto& { return s.matcher.select_start_by_psi; }),
-      floatParam("matcher.threshold_factor", "", 1.0, 10.0,
-                 "T_r and T_e are this times the largest value seen in a correct training match",
-                 [](S& s) -> auto& { return s.matcher.threshold_factor; }),
-      floatParam("matcher.threshold_quantile", "", 0.5, 1.0,
-                 "T_r and T_e from this quantile of the correct training matches' values "
-                 "instead of the largest (1: the largest, the paper's rule)",
-                 [](S& s) -> auto& { return s.matcher.threshold_quantile; }),
-      boolParam("matcher.robust_phi",
-                "Fit the class Gaussians of each Phi_i by median and 1.4826 x MAD instead of "
-                "mean and standard deviation (the paper's rule), so that the few correct "
-                "training matches a failed detection or alignment put far off do not widen them",
-                [](S& s) -> auto& { return s.matcher.robust_phi; }),
-      floatParam("matcher.cv_missed_cost", "", 0.0, 1000.0,
-                 "> 0: each degree's acceptance threshold is learnt by leave-one-mine-out "
-                 "cross-validation on the training mines, the P >= accept_probability that "
-                 "minimises this x (correct matches missed) + (incorrect ones kept); 0: "
-                 "accept_probability for every degree (the paper's rule)",
-                 [](S& s) -> auto& { return s.matcher.cv_missed_cost; }),
-      floatParam("matcher.positive_weight", "", 0.1, 100.0,
-                 "Weight of correct matches in the logistic regression's likelihood",
-                 [](S& s) -> auto& { return s.matcher.positive_weight; }),
-      floatParam("matcher.map2d_range", "m", 2.0, 100.0,
-                 "2D local-map points farther than this from the node are not matched",
-                 [](S& s) -> auto& { return s.matcher.map2d_range; }),
-      floatParam("matcher.scan3d_range", "m", 2.0, 100.0,
-                 "3D points farther than this from the node (horizontally) are not matched",
-                 [](S& s) -> auto& { return s.matcher.scan3d_range; }),
+      matcherKindParam(),
   };
+  for (const matcher::MatcherInfo& m : matcher::matcherRegistry())
+    for (const matcher::ParamDecl& d : m.params) table.push_back(declaredParam(m.name, d));
+  return table;
+}
+
+const std::vector<Param>& params() {
+  static const std::vector<Param> table = paramTable();
   return table;
 }
 
@@ -360,6 +392,11 @@ void applyNode(Scenario& s, const YAML::Node& node, const std::string& prefix,
 }
 
 }  // namespace
+
+MatcherScenario::MatcherScenario() {
+  for (const matcher::MatcherInfo& m : matcher::matcherRegistry())
+    params.emplace(m.name, matcher::ParamValues(m.params));
+}
 
 sensors::LaserSettings SensorSettings::at(const LaserMount& mount) const {
   sensors::LaserSettings out = laser;

@@ -3,10 +3,12 @@
 /// declared once (path, type, unit, default, bounds, description) in scenario.cpp; unknown
 /// keys, wrong types and out-of-range values are refused with an InputError naming the key.
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "matcher/params.hpp"
 #include "robot/controller.hpp"
 #include "robot/odometry.hpp"
 #include "sensors/lms200.hpp"
@@ -45,19 +47,14 @@ struct RobotSettings {
   int max_legs = 0;
 };
 
-/// The matching stage of `mineloop run` (the paper, Sec. 3 and 4).
+/// The matching stage of `mineloop run`: which matcher, how many training mines, and the
+/// declared parameters of every registered matcher (matcher/registry.hpp; the schema's
+/// matcher.* keys are built from those declarations).
 struct MatcherScenario {
-  int training_mines = 4;             ///< surveyed mines to train on (held-out protocol)
-  double accept_probability = 0.1;    ///< keep a candidate when P >= this
-  int start_rotations = 8;            ///< 2D TrICP starts, 360 / n deg apart
-  bool select_start_by_psi = false;   ///< pick the 2D start by psi instead of MSE
-  double threshold_factor = 1.5;      ///< T_r, T_e = factor x largest in a correct match
-  double threshold_quantile = 1.0;    ///< ... or factor x this quantile (1: the largest)
-  bool robust_phi = false;            ///< Phi_i's Gaussians by median / MAD, not mean / sd
-  double cv_missed_cost = 0.0;        ///< > 0: acceptance threshold by cross-validation
-  double positive_weight = 2.0;       ///< weight of correct matches in the logistic fit
-  double map2d_range = 10.0;          ///< [m] 2D points farther from the node are dropped
-  double scan3d_range = 15.0;         ///< [m] 3D points farther (horizontally) are dropped
+  MatcherScenario();
+  std::string kind = "paper";  ///< the matcher `run` grades (first, with --matchers)
+  int training_mines = 4;      ///< surveyed mines to train on (held-out protocol)
+  std::map<std::string, matcher::ParamValues> params;  ///< by matcher name, every one declared
 };
 
 struct Scenario {

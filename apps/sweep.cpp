@@ -13,7 +13,7 @@
 
 #include "apps/commands.hpp"
 #include "apps/format.hpp"
-#include "apps/matching.hpp"
+#include "apps/experiment.hpp"
 #include "apps/output.hpp"
 #include "common/error.hpp"
 #include "common/rng.hpp"
@@ -261,7 +261,7 @@ void runSweepItems(const SweepSpec& spec, const std::vector<SweepItem>& items,
       nlohmann::json summary;
       std::string status = "ok";
       try {
-        summary = runAllCommand(item.scenario, [](const std::string&) {
+        summary = runAllCommand(item.scenario, {}, [](const std::string&) {
                     return robot::SurveyProgress{};
                   }).summary;
       } catch (const std::exception& e) {

@@ -1,6 +1,7 @@
-add_executable(mineloop_bench bench_worldgen.cpp bench_sensors.cpp bench_matcher.cpp)
+add_executable(mineloop_bench bench_worldgen.cpp bench_sensors.cpp bench_matcher.cpp
+               bench_scancontext.cpp bench_matchers.cpp bench_pcl_baselines.cpp)
 target_link_libraries(mineloop_bench PRIVATE mineloop_app mineloop_warnings benchmark::benchmark
-                      benchmark::benchmark_main
+                      benchmark::benchmark_main nanoflann::nanoflann TBB::tbb
                       # The PCL baseline of bench_matcher.cpp, templates compiled in (trap 1).
                       pcl_registration pcl_kdtree pcl_search pcl_common FLANN::FLANN)
 target_include_directories(mineloop_bench PRIVATE ${PCL_INCLUDE_DIRS})

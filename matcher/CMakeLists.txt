@@ -1,11 +1,29 @@
-# The node matcher (the paper, Sec. 3): no simulator type, no Bullet, Embree or worldgen.
+# Node matchers: the interface and registry, the paper's (Sec. 3) and the baselines. No
+# simulator type, no Bullet, Embree or worldgen: they run on real robot data too.
 add_library(mineloop_matcher
-  tricp.cpp        # trimmed ICP, 2D and 3D (nanoflann)
-  classifier.cpp   # Gaussian Phi and logistic regression
-  compare.cpp      # CompareNodes (Fig. 3)
-  training.cpp     # thresholds and classifiers per degree
+  params.cpp             # declared parameters
+  registry.cpp           # matchers by name
+  threshold_matcher.cpp  # the baselines' shared shape: degree gate, score, learnt threshold
+  tricp.cpp              # trimmed ICP, 2D and 3D (nanoflann)
+  classifier.cpp         # Gaussian Phi and logistic regression
+  compare.cpp            # CompareNodes (Fig. 3)
+  training.cpp           # thresholds and classifiers per degree
+  paper_model.cpp        # the paper's model.json
+  paper_matcher.cpp      # the paper's pipeline as a matcher
+  radius_only.cpp        # baseline: degree and radius difference
+  scancontext.cpp        # baseline: Scan Context (Kim & Kim 2018)
+  gicp_matcher.cpp       # baseline: PCL GICP from the 8 starts (PCL inside)
+  fpfh_ransac.cpp        # baseline: PCL FPFH + SampleConsensusPrerejective (PCL inside)
+  voxel_thin.cpp         # 3D scans thinned to voxel centroids (both PCL baselines)
 )
 target_include_directories(mineloop_matcher PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(mineloop_matcher SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(mineloop_matcher
-  PUBLIC Eigen3::Eigen
-  PRIVATE nanoflann::nanoflann TBB::tbb mineloop_warnings)
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE nanoflann::nanoflann TBB::tbb mineloop_warnings
+          # PCL's templates are compiled into the two files that use it (trap 1)
+          pcl_registration pcl_features pcl_filters pcl_kdtree pcl_search pcl_common
+          FLANN::FLANN)
+# PCL's headers are not -Wpedantic clean; GCC 12 warns falsely inside Eigen through PCL (trap 4).
+set_source_files_properties(gicp_matcher.cpp fpfh_ransac.cpp PROPERTIES COMPILE_OPTIONS
+                            "-Wno-pedantic;-Wno-array-bounds;-Wno-maybe-uninitialized")

@@ -3,7 +3,9 @@ include(GoogleTest)
 file(GLOB MINELOOP_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(mineloop_tests ${MINELOOP_UNIT_TESTS})
 target_link_libraries(mineloop_tests PRIVATE mineloop_worldgen mineloop_sensors mineloop_robot mineloop_matcher mineloop_results mineloop_app mineloop_warnings
-                      GTest::gtest GTest::gtest_main)
+                      GTest::gtest GTest::gtest_main TBB::tbb
+                      pcl_io pcl_common)  # test_pcd_file.cpp writes PCDs in every encoding
+target_include_directories(mineloop_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(mineloop_tests PRIVATE
   MINELOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(mineloop_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
@@ -48,3 +50,9 @@ endforeach()
 add_test(NAME export.roundtrip COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/export/roundtrip.sh
          $<TARGET_FILE:mineloop> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/export-out)
 set_tests_properties(export.roundtrip PROPERTIES LABELS export TIMEOUT 600)
+
+# A matcher from outside: the HDF5 export scored by docs/examples/radial_histogram_matcher.py
+# and graded with `mineloop grade`; the paper's own scores reproduce its figures; bad files.
+add_test(NAME external.grade COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/external/run.sh
+         $<TARGET_FILE:mineloop> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/external-out)
+set_tests_properties(external.grade PROPERTIES LABELS external TIMEOUT 900)

@@ -6,7 +6,7 @@ bin=$1 src=$2 work=$3
 rm -rf "$work" && mkdir -p "$work"
 . "$(dirname "$0")/../checks.sh"
 
-for sub in "" generate run survey scan schema train match report sweep regress export; do
+for sub in "" generate run survey scan schema train match grade report sweep regress export; do
   check "--help $sub" expect_exit 0 "" $sub --help
 done
 
@@ -103,14 +103,21 @@ check "train" expect_exit 0 "" train "$work/bru1/training/mine_1" "$work/bru1/tr
   --set matcher.robust_phi=true --set matcher.cv_missed_cost=10
 check "match" expect_exit 0 "" match "$work/bru1" --model "$work/m/model.json" -o "$work/m/out"
 check "match reproduces run" cmp "$work/bru1/pairs.csv" "$work/m/out/pairs.csv"
+# A data set from a real robot: no truth, PCDs in ascii and binary_compressed (PCL's reader).
+check "match a robot's data set" expect_exit 0 "" match "$src/tests/data/robot_dataset" \
+  --model "$work/m/model.json" -o "$work/robot"
+check "robot's data set unlabelled" grep -q '"labelled": false' "$work/robot/summary.json"
+check "robot's data set: every pair" test "$(tail -n +2 "$work/robot/scores.csv" | wc -l)" = 12
 check "survey only" expect_exit 0 "" survey "$bru" -o "$work/bru2"
 check "same seed, same data set" diff -r "$work/bru1/dataset" "$work/bru2/dataset"
 check "same seed, same survey picture" cmp "$work/bru1/survey.png" "$work/bru2/survey.png"
 check "survey bad key" expect_exit 2 "$work/bad-survey" survey "$bru" -o "$work/bad-survey" --set robot.odometry.distance_eror=0.1
 check "survey bad value" expect_exit 2 "$work/bad-survey2" survey "$bru" -o "$work/bad-survey2" --set robot.speed=-1
 
-# The whole run is deterministic: everything but the wall-clock figures is the same.
-small=(--set matcher.training.mines=1 --set mine.cols=3)
+# The whole run is deterministic: everything but the wall-clock figures is the same, for every
+# built-in matcher graded side by side.
+all_matchers=paper,scancontext,gicp,fpfh_ransac,radius_only
+small=(--set matcher.training.mines=1 --set mine.cols=3 --matchers "$all_matchers")
 check "run small" expect_exit 0 "" run "$default" -o "$work/r1" "${small[@]}"
 check "run small again" expect_exit 0 "" run "$default" -o "$work/r2" "${small[@]}"
 check "same run, same files" diff -r -x summary.json "$work/r1" "$work/r2"
@@ -125,6 +132,35 @@ assert a == b
 PY
 }
 check "same run, same summary but the wall clock" same_summary
+for m in scancontext gicp fpfh_ransac radius_only; do
+  for f in model.json pairs.csv scores.csv model_in_sample.json scores_in_sample.csv; do
+    check "side by side: $m $f" test -s "$work/r1/matchers/$m/$f"
+  done
+done
+check "side by side: every matcher graded" python3 - "$work/r1/summary.json" "$all_matchers" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+assert s["matcher"] == "paper"
+for m in sys.argv[2].split(","):
+    for p in ("held_out", "in_sample"):
+        g = s["matchers"][m][p]
+        assert g["positives"] == s["correct_pairs"], (m, p)
+        for k in ("roc_auc", "pr_auc", "max_f1", "recall_at_1", "recall_at_100_precision",
+                  "precision_at_100_recall", "operating_point", "time_s"):
+            assert k in g, (m, p, k)
+# The first matcher keeps the keys summary.json has always had.
+assert s["held_out"]["funnel"] == s["matchers"]["paper"]["held_out"]["funnel"]
+PY
+check "side by side: report table" grep -q "| fpfh_ransac | held out |" "$work/r1/report.md"
+check "side by side: figures" test -s "$work/r1/figures/matchers_pr.png"
+check "train --matcher" expect_exit 0 "" train "$work/r1/training/mine_1" --matcher radius_only -o "$work/rm/model.json"
+check "match with a baseline's model" expect_exit 0 "" match "$work/r1" --model "$work/rm/model.json" -o "$work/rm/out"
+check "baseline's match reproduces run" cmp "$work/r1/matchers/radius_only/scores.csv" "$work/rm/out/scores.csv"
+check "unknown matcher" expect_exit 2 "$work/bad-matcher" run "$default" -o "$work/bad-matcher" --matchers paper,nope
+check "unknown matcher named" grep -q 'unknown matcher "nope"' "$work/last.err"
+check "unknown matcher.kind" expect_exit 2 "$work/bad-kind" generate "$default" -o "$work/bad-kind" --set matcher.kind=nope
+check "train unknown matcher" expect_exit 2 "$work/bad-train3/model.json" train "$work/r1" --matcher nope -o "$work/bad-train3/model.json"
+check "matcher key out of range" expect_exit 2 "$work/bad-sc" generate "$default" -o "$work/bad-sc" --set matcher.scancontext.rings=0
 
 # Bad matcher input: exit 2, nothing written.
 printf '{"format": "mineloop.model/1"}' >"$work/model-bad.json"
@@ -156,6 +192,9 @@ check "missing file" expect_exit 2 "$work/bad-missing" generate "$work/nope.yaml
 check "no subcommand" expect_exit 2 "" 
 
 check "negative seed" expect_exit 2 "$work/bad-seed" generate "$default" -o "$work/bad-seed" --seed -1
+check "seed beyond 2^63-1" expect_exit 2 "$work/bad-seed2" generate "$default" -o "$work/bad-seed2" --seed 99999999999999999999999
+check "seed not a number" expect_exit 2 "$work/bad-seed3" generate "$default" -o "$work/bad-seed3" --seed 12x
+check "largest seed" expect_exit 0 "" generate "$default" -o "$work/seedmax" --seed 9223372036854775807
 printf 'mine:\n  rows: {}\n' >"$work/maprows.yaml"
 check "map for a value key" expect_exit 2 "$work/bad-maprows" generate "$work/maprows.yaml" -o "$work/bad-maprows"
 

@@ -14,7 +14,8 @@ degraded() {
   local name="$1" row="$2"
   shift 2
   rm -rf "$OUT/$name"
-  "$BIN" run "$SRC/scenarios/regression/tiny.yaml" -o "$OUT/$name" --no-report "$@" >"$OUT/$name.log"
+  "$BIN" run "$SRC/scenarios/regression/tiny.yaml" -o "$OUT/$name" --no-report \
+    --matchers paper,scancontext,gicp,fpfh_ransac,radius_only "$@" >"$OUT/$name.log"
   set +e
   "$BIN" regress "$OUT/$name" --reference "$REF" >"$OUT/$name.table"
   local rc=$?
