@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <sstream>
 
+#include "apps/experiment.hpp"
 #include "apps/format.hpp"
 #include "apps/matching.hpp"
 #include "matcher/paper_model.hpp"
@@ -476,7 +477,7 @@ void runExportCommand(const std::vector<std::string>& paths, const std::string& 
     const TrainedMatcher tr = trainMatcher("paper", params, ptrs);
     // Matched with the model as written, as `mineloop run` does.
     model = matcher::paperModelFromJson(tr.model, "the in-sample model");
-    info = {"in_sample", "", tr.model};
+    info = {kInSample, "", tr.model};
     train_seconds = tr.seconds;
   } else {
     info = {"given", model_file, parseJson(model_text, model_file)};

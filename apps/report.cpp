@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "apps/dataset.hpp"
+#include "apps/experiment.hpp"
 #include "apps/format.hpp"
 #include "apps/matching.hpp"
 #include "common/error.hpp"
@@ -113,7 +114,7 @@ std::string funnelCsv(const nlohmann::json& summary) {
           << r.at("incorrect").get<int>() << ',' << r.at("correct").get<int>() << '\n';
   };
   rows("paper", "all", paperFunnel());
-  for (const char* protocol : {"held_out", "in_sample"}) {
+  for (const char* protocol : {kHeldOut, kInSample}) {
     if (!summary.contains(protocol)) continue;
     const nlohmann::json& p = summary[protocol];
     rows(protocol, "all", p.at("funnel"));
@@ -268,8 +269,13 @@ std::vector<GradedMatcher> gradedMatchers(const std::filesystem::path& dir,
   std::vector<GradedMatcher> out;
   if (!summary.contains("matchers")) return out;
   const results::PairTruth truth = pairTruth(ds);
+  // The run's first matcher first, then the others by name.
+  std::vector<std::string> names = {summary.value("matcher", "paper")};
   for (const auto& [name, protocols] : summary["matchers"].items())
-    for (const auto& [protocol, entry] : protocols.items()) {
+    if (name != names.front()) names.push_back(name);
+  for (const std::string& name : names) {
+    if (!summary["matchers"].contains(name)) continue;
+    for (const auto& [protocol, entry] : summary["matchers"][name].items()) {
       const std::string where = (dir / "summary.json").string() + ": matchers." + name + "." +
                                 protocol;
       const std::filesystem::path file = dir / jsonString(entry, "scores_file", where);
@@ -278,6 +284,7 @@ std::vector<GradedMatcher> gradedMatchers(const std::filesystem::path& dir,
       out.push_back({name, protocol, results::gradePairs(f.pairs, {"accepted"}, truth),
                      f.has_accepted});
     }
+  }
   return out;
 }
 
@@ -325,7 +332,7 @@ OutputSet matcherReport(const std::vector<GradedMatcher>& graded) {
 OutputSet reportData(const std::filesystem::path& dir) {
   OutputSet files;
   const nlohmann::json summary = readJson(dir / "summary.json");
-  if (!summary.contains("held_out") && !summary.contains("in_sample"))
+  if (!summary.contains(kHeldOut) && !summary.contains(kInSample))
     throw InputError((dir / "summary.json").string() +
                      ": no matching results (run `mineloop run` first)");
   files.add("report/funnel.csv", funnelCsv(summary));
@@ -340,7 +347,7 @@ OutputSet reportData(const std::filesystem::path& dir) {
   // The paper's own figures (the funnel's curves per degree, the overlays) from its pairs.csv.
   const bool paper = summary.value("matcher", "paper") == "paper";
   std::vector<std::pair<std::string, PairsFile>> protocols;
-  for (const char* protocol : {"held_out", "in_sample"})
+  for (const char* protocol : {kHeldOut, kInSample})
     if (paper && summary.contains(protocol))
       protocols.emplace_back(
           protocol, readPairs(dir / jsonString(summary[protocol], "pairs_file",

@@ -21,7 +21,7 @@
 namespace mineloop::app {
 namespace {
 
-const char* const kProtocols[] = {"held_out", "in_sample"};
+const char* const kProtocols[] = {kHeldOut, kInSample};
 const char* const kStages[] = {"original", "degree", "radius", "mse2d", "classifier"};
 
 std::string itemName(int index) {
