@@ -129,6 +129,7 @@ RunAll runAllCommand(const Scenario& scenario, const std::vector<std::string>& n
       entry["pairs_file"] = p.pairs_file;
       entry["scores_file"] = p.scores_file;
       run.summary["matchers"][r.matcher][p.protocol] = entry;
+      timing["matchers"][r.matcher][p.protocol] = p.run.timing();
       if (m != 0) continue;
       // The first matcher keeps the keys summary.json has always had.
       run.summary[p.protocol] = {{"funnel", entry["funnel"]},

@@ -327,6 +327,9 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
   cmd_match->add_option("-o,--out", match_out, "Output directory")->required();
+  std::string match_matcher;
+  cmd_match->add_option("--matcher", match_matcher,
+                        "Matcher the model must be of (default: whichever the model file says)");
   SweepOptions sweep_opts;
   CLI::App* cmd_sweep = app.add_subcommand(
       "sweep", "Run a scenario over a grid of parameter values and seeds (MPI: mpirun -np N)");
@@ -428,7 +431,7 @@ int main(int argc, char** argv) {
     if (*cmd_match) {
       std::string report;
       const mineloop::app::OutputSet files =
-          mineloop::app::runMatchCommand(match_set, match_model, &report);
+          mineloop::app::runMatchCommand(match_set, match_model, match_matcher, &report);
       files.commit(match_out);
       std::cout << report << "\nwrote " << match_out << "/{pairs.csv, summary.json, table1.md}\n";
       return 0;

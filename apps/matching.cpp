@@ -87,6 +87,7 @@ MatcherRun runMatcher(const matcher::Matcher& m, const Dataset& ds) {
   const auto t0 = std::chrono::steady_clock::now();
   r.scores = m.scoreAll(ds.nodes);
   r.seconds = secondsSince(t0);
+  r.observations = ds.nodes.size();
   checkOrder(r.scores, ds, r.matcher);
   const auto& pairs = r.scores.pairs;
   r.pairs_csv = results::pairsCsv(pairs, r.stages, m.features(),
@@ -110,8 +111,11 @@ MatcherRun runMatcher(const matcher::Matcher& m, const Dataset& ds) {
     r.summary = {{"funnel", results::funnelJson(g.funnel)},
                  {"per_degree", results::perDegreeJson(g.per_degree)}};
   }
-  r.summary["time_s"] = results::timePerPairJson(r.seconds, pairs.size(), ds.nodes.size());
   return r;
+}
+
+nlohmann::json MatcherRun::timing() const {
+  return results::timePerPairJson(seconds, scores.pairs.size(), observations);
 }
 
 nlohmann::json timingJson(const MatcherRun& run, double train_seconds) {
@@ -236,9 +240,11 @@ OutputSet runTrainCommand(const std::vector<std::string>& paths, const std::stri
 }
 
 OutputSet runMatchCommand(const std::string& dataset, const std::string& model_file,
-                          std::string* report) {
+                          const std::string& kind, std::string* report) {
   const std::unique_ptr<matcher::Matcher> m =
       matcher::matcherFromModel(parseJson(readFile(model_file), model_file), model_file);
+  if (!kind.empty() && kind != m->name())
+    throw InputError(model_file + ": a model of \"" + m->name() + "\", not of --matcher " + kind);
   const Dataset ds = loadDataset(dataset, false);
   const MatcherRun run = runMatcher(*m, ds);
   nlohmann::json summary = datasetSummary("mineloop.match/1", ds);
@@ -248,6 +254,7 @@ OutputSet runMatchCommand(const std::string& dataset, const std::string& model_f
                                {"per_degree", run.summary["per_degree"]}};
   summary["matchers"][run.matcher]["model"] = run.summary;
   summary["timing_s"] = timingJson(run, 0.0);
+  summary["timing_s"]["matchers"][run.matcher]["model"] = run.timing();
   OutputSet files;
   files.add("pairs.csv", run.pairs_csv);
   files.add("scores.csv", run.scores_csv);

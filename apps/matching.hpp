@@ -39,10 +39,13 @@ struct MatcherRun {
   std::vector<std::string> stages;
   matcher::ScoreRun scores;
   double seconds = 0.0;                 ///< [s] wall of scoreAll
+  std::size_t observations = 0;         ///< the queries
   std::optional<results::Grade> grade;  ///< labelled data sets only
   std::string pairs_csv, scores_csv;
-  /// summary.json's entry: the grade's figures and the time per pair and per query.
+  /// summary.json's entry: the grade's figures (reproducible; the wall time is in timing()).
   nlohmann::json summary;
+  /// The wall time of scoring, per pair and per query [s] (summary.json's timing_s).
+  nlohmann::json timing() const;
 };
 MatcherRun runMatcher(const matcher::Matcher& matcher, const Dataset& dataset);
 
@@ -63,10 +66,11 @@ OutputSet runTrainCommand(const std::vector<std::string>& datasets, const std::s
                           const std::string& kind, const std::vector<std::string>& overrides,
                           std::string* report);
 
-/// `mineloop match DATASET --model FILE`: pairs.csv, scores.csv, summary.json, and for the
-/// paper table1.md. The model file says which matcher it is.
+/// `mineloop match DATASET --model FILE [--matcher NAME]`: pairs.csv, scores.csv,
+/// summary.json, and for the paper table1.md. The model file says which matcher it is;
+/// `kind`, when not empty, must agree (InputError otherwise).
 OutputSet runMatchCommand(const std::string& dataset, const std::string& model_file,
-                          std::string* report);
+                          const std::string& kind, std::string* report);
 
 /// `mineloop grade DATASET --scores FILE.csv`: an outside program's scores graded exactly
 /// like a built-in matcher's (summary.json with the same keys).

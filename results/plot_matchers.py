@@ -1,6 +1,7 @@
 """The side-by-side part of a report: every graded matcher's PR and ROC curves in one figure
 each, and the table of their figures (report/matchers.csv, report/matcher_curves.csv, written
-by the C++ side; time per pair and per query from summary.json). Used by plot_report.py for a
+by the C++ side). The wall time per pair and per query is in summary.json (timing_s.matchers),
+not here: the report holds reproducible figures only. Used by plot_report.py for a
 `mineloop run` directory and for a `mineloop grade` directory alike.
 """
 
@@ -35,10 +36,6 @@ def load(d, summary_json):
     rows = []
     for r in t.rows:
         row = {k: (r[k] if k in ("matcher", "protocol") else _num(r[k])) for k in TABLE_COLUMNS}
-        block = summary_json.get("matchers", {}).get(r["matcher"], {}).get(r["protocol"], {})
-        times = block.get("time_s", {}) if isinstance(block, dict) else {}
-        row["per_pair_s"] = times.get("per_pair")
-        row["per_query_s"] = times.get("per_query")
         rows.append(row)
     c = pl.read_csv(os.path.join(rep, "matcher_curves.csv"),
                     ["matcher", "protocol", "curve", "threshold", "x", "y"], allow_empty=True)
@@ -90,10 +87,6 @@ def _f(v, digits=3):
     return "" if v is None else f"{v:.{digits}f}"
 
 
-def _ms(v):
-    return "" if v is None else f"{1000.0 * v:.2f}"
-
-
 def markdown(m):
     """The section of report.md: the figures and the table."""
     L = ["## Every graded matcher, side by side", ""]
@@ -112,7 +105,7 @@ def markdown(m):
     L.append("")
     header = ["matcher", "protocol", "ROC AUC", "PR AUC", "max F1", "R@100P", "P@100R",
               "Recall@1", "accepted (true / false)", "precision @ op.", "recall @ op.",
-              "transform error median (m / deg)", "ms per pair", "ms per query"]
+              "transform error median (m / deg)"]
     rows = []
     for r in m["rows"]:
         op = "" if r["tp"] is None else f"{int(r['tp'])} / {int(r['fp'])}"
@@ -121,8 +114,7 @@ def markdown(m):
         rows.append([r["matcher"], r["protocol"].replace("_", " "), _f(r["roc_auc"]),
                      _f(r["pr_auc"]), _f(r["max_f1"]), _f(r["recall_at_100_precision"]),
                      _f(r["precision_at_100_recall"]), _f(r["recall_at_1"]), op,
-                     _f(r["precision"]), _f(r["recall"]), te, _ms(r["per_pair_s"]),
-                     _ms(r["per_query_s"])])
+                     _f(r["precision"]), _f(r["recall"]), te])
     L.append("| " + " | ".join(header) + " |")
     L.append("|" + "|".join(["---"] * 2 + ["---:"] * (len(header) - 2)) + "|")
     for row in rows:

@@ -146,8 +146,9 @@ for m in sys.argv[2].split(","):
         g = s["matchers"][m][p]
         assert g["positives"] == s["correct_pairs"], (m, p)
         for k in ("roc_auc", "pr_auc", "max_f1", "recall_at_1", "recall_at_100_precision",
-                  "precision_at_100_recall", "operating_point", "time_s"):
+                  "precision_at_100_recall", "operating_point"):
             assert k in g, (m, p, k)
+        assert s["timing_s"]["matchers"][m][p]["per_query"] > 0, (m, p)
 # The first matcher keeps the keys summary.json has always had.
 assert s["held_out"]["funnel"] == s["matchers"]["paper"]["held_out"]["funnel"]
 PY
@@ -156,6 +157,7 @@ check "side by side: figures" test -s "$work/r1/figures/matchers_pr.png"
 check "train --matcher" expect_exit 0 "" train "$work/r1/training/mine_1" --matcher radius_only -o "$work/rm/model.json"
 check "match with a baseline's model" expect_exit 0 "" match "$work/r1" --model "$work/rm/model.json" -o "$work/rm/out"
 check "baseline's match reproduces run" cmp "$work/r1/matchers/radius_only/scores.csv" "$work/rm/out/scores.csv"
+check "match --matcher of another model" expect_exit 2 "$work/bad-mm" match "$work/r1" --model "$work/rm/model.json" --matcher paper -o "$work/bad-mm"
 check "unknown matcher" expect_exit 2 "$work/bad-matcher" run "$default" -o "$work/bad-matcher" --matchers paper,nope
 check "unknown matcher named" grep -q 'unknown matcher "nope"' "$work/last.err"
 check "unknown matcher.kind" expect_exit 2 "$work/bad-kind" generate "$default" -o "$work/bad-kind" --set matcher.kind=nope
