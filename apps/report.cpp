@@ -360,7 +360,9 @@ OutputSet reportData(const std::filesystem::path& dir) {
     addCurves(protocols, dataset.truth.degree, files);
     addOverlays(protocols.front().first, protocols.front().second, dataset, files);
   }
-  files.addAll(matcherReport(gradedMatchers(dir, summary, dataset)));
+  // The side-by-side table (a run from before matchers were graded by name has none).
+  const std::vector<GradedMatcher> graded = gradedMatchers(dir, summary, dataset);
+  if (!graded.empty()) files.addAll(matcherReport(graded));
   return files;
 }
 
