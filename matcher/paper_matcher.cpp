@@ -65,8 +65,8 @@ void PaperMatcher::train(const std::vector<LabelledNodes>& sets) {
   std::vector<LabelledSet> labelled;
   for (const LabelledNodes& s : sets)
     labelled.push_back({prepareNodes(*s.nodes, model_.config.prepare), *s.correct});
-  training_ = matcher::train(labelled, model_.config.match, model_.config.training);
-  model_json_ = paperModelJson(*training_, model_.config);
+  model_json_ = paperModelJson(
+      matcher::train(labelled, model_.config.match, model_.config.training), model_.config);
   // Scored with the model as written, so a model file read back gives the same pairs.
   model_ = paperModelFromJson(model_json_, "trained model");
 }
@@ -74,7 +74,6 @@ void PaperMatcher::train(const std::vector<LabelledNodes>& sets) {
 void PaperMatcher::loadModel(const nlohmann::json& model, const std::string& source) {
   model_ = paperModelFromJson(model, source);
   model_json_ = model;
-  training_.reset();
 }
 
 ScoreRun PaperMatcher::scoreAll(const std::vector<NodeRecord>& records) const {

@@ -2,8 +2,6 @@
 /// The paper's pipeline (Silver, Carsten and Thayer, Sec. 3-4) as a matcher: degree, Voronoi
 /// radius, 2D TrICP and its MSE threshold, 3D TrICP, the error vector and the per-degree
 /// classifier. Score: P for the pairs that reached the classifier, -1 for the others.
-#include <optional>
-
 #include "matcher/paper_model.hpp"
 #include "matcher/registry.hpp"
 
@@ -20,14 +18,9 @@ class PaperMatcher : public Matcher {
   void loadModel(const nlohmann::json& model, const std::string& source) override;
   ScoreRun scoreAll(const std::vector<NodeRecord>& nodes) const override;
 
-  /// What the last train() saw per degree (none after loadModel).
-  const std::optional<TrainingResult>& trainingResult() const { return training_; }
-  const PaperConfig& config() const { return model_.config; }
-
  private:
   PaperModel model_;
-  nlohmann::json model_json_;
-  std::optional<TrainingResult> training_;
+  nlohmann::json model_json_;  ///< what training saw and learnt, as model.json holds it
 };
 
 /// A PairResult of CompareNodes as the interface's PairScore (features in features()' order).
