@@ -61,6 +61,7 @@ add_subdirectory(worldgen)
 add_subdirectory(sensors)
 add_subdirectory(robot)
 add_subdirectory(matcher)
+add_subdirectory(mapper)
 add_subdirectory(results)
 add_subdirectory(apps)
 

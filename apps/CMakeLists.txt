@@ -10,6 +10,7 @@ add_library(mineloop_app
   dataset.cpp
   pcd_file.cpp     # the only file that includes PCL (any PCD encoding)
   matching.cpp
+  localization.cpp # the mapper over a data set, graded against the true map
   experiment.cpp   # `mineloop run`: surveys, then every matcher under both protocols
   report.cpp
   regress.cpp
@@ -18,7 +19,7 @@ add_library(mineloop_app
   export.cpp       # the only file that includes HDF5
 )
 target_link_libraries(mineloop_app
-  PUBLIC mineloop_worldgen mineloop_sensors mineloop_robot mineloop_matcher mineloop_results
+  PUBLIC mineloop_worldgen mineloop_sensors mineloop_robot mineloop_matcher mineloop_mapper mineloop_results
          nlohmann_json::nlohmann_json
   PRIVATE mineloop_warnings yaml-cpp TBB::tbb MPI::MPI_C HDF5::HDF5 pcl_io pcl_common)
 target_include_directories(mineloop_app SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "apps/format.hpp"
@@ -116,6 +117,31 @@ void readLabels(const std::string& csv_text, const std::string& source,
   truth.labelled = true;
 }
 
+/// The mapper's fields of one observation, when it has them all (docs/dataset.md).
+std::optional<mapper::SensedStop> readStop(const nlohmann::json& o, const std::string& where,
+                                           const matcher::NodeRecord& n,
+                                           const Eigen::Vector3d& odom) {
+  if (!o.contains("time_s") || !o.contains("branch_headings_rad") ||
+      !o.contains("arrival_heading_rad") || !odom.allFinite())
+    return std::nullopt;
+  mapper::SensedStop s;
+  s.id = n.id;
+  s.degree = n.degree;
+  s.time = jsonNumber(o, "time_s", where);
+  s.arrival_heading = jsonNumber(o, "arrival_heading_rad", where);
+  s.odom_local = odom;
+  s.node_local = n.position;
+  const nlohmann::json& h = o["branch_headings_rad"];
+  if (!h.is_array()) throw InputError(where + ": \"branch_headings_rad\" is not a list");
+  for (const nlohmann::json& v : h) {
+    if (!v.is_number()) throw InputError(where + ": \"branch_headings_rad\" has a non-number");
+    s.headings_local.push_back(v.get<double>());
+  }
+  // Not the mapper's: `localize` says which observation (the matcher does not need them).
+  if (static_cast<int>(s.headings_local.size()) != s.degree) return std::nullopt;
+  return s;
+}
+
 }  // namespace
 
 std::size_t correctPairs(const DatasetTruth& truth) {
@@ -153,8 +179,11 @@ Dataset parseDataset(const FileReader& read, const CloudReader& clouds, const st
       odom = {jsonNumber(od, "x", wo), jsonNumber(od, "y", wo), jsonNumber(od, "yaw", wo)};
     }
     ds.odom_local.push_back(odom);
+    if (const std::optional<mapper::SensedStop> stop = readStop(o, where, ds.nodes.back(), odom))
+      ds.stops.push_back(*stop);
     readTruth(o, where, node_local, ds.truth);
   }
+  if (ds.stops.size() != ds.nodes.size()) ds.stops.clear();
   ds.truth.poses = ds.truth.T_world_vehicle.size() == ds.nodes.size();
   if (!ds.truth.poses) {
     ds.truth.T_world_vehicle.clear();

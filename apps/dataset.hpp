@@ -10,6 +10,7 @@
 
 #include "apps/output.hpp"
 #include "common/pcd.hpp"
+#include "mapper/arrival.hpp"
 #include "matcher/node.hpp"
 
 namespace mineloop::app {
@@ -38,6 +39,9 @@ struct Dataset {
   /// Odometry pose at each stop (x [m], y [m], yaw [rad]), sensed but not used by the
   /// matcher; NaN when observations.json has none.
   std::vector<Eigen::Vector3d> odom_local;
+  /// What the mapper needs of each stop (time_s, branch_headings_rad, arrival_heading_rad,
+  /// odom_local, node_local, degree); empty unless every observation has them.
+  std::vector<mapper::SensedStop> stops;
   DatasetTruth truth;
 };
 

@@ -4,9 +4,11 @@
 
 #include "apps/commands.hpp"
 #include "apps/format.hpp"
+#include "apps/localization.hpp"
 #include "apps/survey_files.hpp"
 #include "common/error.hpp"
 #include "common/rng.hpp"
+#include "matcher/registry.hpp"
 
 namespace mineloop::app {
 namespace {
@@ -48,6 +50,36 @@ ProtocolRun runProtocol(const std::string& kind, const matcher::ParamValues& par
   p.train_seconds = trained.seconds;
   p.run = runMatcher(*trained.matcher, test);
   return p;
+}
+
+/// The mapper fed by every graded matcher's held-out pairs (the first one's files at the top
+/// level, the others' under matchers/NAME/).
+void localizeMatchers(const Scenario& scenario, RunAll& run, const Dataset& test,
+                      nlohmann::json& timing) {
+  if (test.stops.empty() || test.nodes.empty()) return;
+  std::string trajectory;
+  for (const auto& [path, bytes] : run.files.files())
+    if (path == "dataset/trajectory.csv") trajectory = bytes;
+  const std::vector<mapper::OdometrySample> odometry =
+      parseOdometryCsv(trajectory, "dataset/trajectory.csv");
+  const mapper::MapperSettings settings = mapper::mapperSettings(scenario.mapper);
+  for (std::size_t m = 0; m < run.matchers.size(); ++m) {
+    const MatcherResult& r = run.matchers[m];
+    for (const ProtocolRun& p : r.protocols) {
+      if (p.protocol != kHeldOut) continue;
+      const matcher::Calibration calibration =
+          matcher::matcherFromModel(p.model, p.model_file)->calibration();
+      const Localization loc =
+          localizeDataset(test, odometry, p.run.scores.pairs, calibration, settings);
+      const std::string prefix = m == 0 ? "" : "matchers/" + r.matcher + "/";
+      run.files.add(prefix + "localization.csv", loc.csv);
+      nlohmann::json entry = loc.summary;
+      entry["file"] = prefix + "localization.csv";
+      run.summary["matchers"][r.matcher][kHeldOut]["localization"] = entry;
+      if (m == 0) run.summary["localization"] = entry;
+      timing["localization"][r.matcher] = loc.timing;
+    }
+  }
 }
 
 }  // namespace
@@ -141,6 +173,7 @@ RunAll runAllCommand(const Scenario& scenario, const std::vector<std::string>& n
       per_degree.emplace_back(p.protocol, entry["per_degree"]);
     }
   }
+  localizeMatchers(scenario, run, test, timing);
   run.summary["timing_s"] = timing;
   if (matchers.front() == "paper")
     run.files.add("table1.md",

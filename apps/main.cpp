@@ -18,6 +18,7 @@
 #include "apps/experiment.hpp"
 #include "apps/export.hpp"
 #include "apps/format.hpp"
+#include "apps/localization.hpp"
 #include "apps/matching.hpp"
 #include "apps/mpi.hpp"
 #include "apps/regress.hpp"
@@ -403,6 +404,18 @@ int main(int argc, char** argv) {
   cmd_grade->add_option("--name", grade_name, "The matcher's name in the summary")
       ->capture_default_str();
   cmd_grade->add_option("-o,--out", grade_out, "Output directory")->required();
+  std::string loc_dir, loc_matcher, loc_out;
+  std::vector<std::string> loc_overrides;
+  CLI::App* cmd_localize = app.add_subcommand(
+      "localize",
+      "Run the multi-hypothesis topological mapper on a finished run with one matcher's "
+      "held-out pairs, graded against the true map");
+  cmd_localize->add_option("run_dir", loc_dir, "Output directory of `mineloop run`")->required();
+  cmd_localize->add_option("--matcher", loc_matcher, "A matcher the run graded (default: its first)");
+  cmd_localize
+      ->add_option("--set", loc_overrides, "Mapper setting: --set mapper.key=value (repeatable)")
+      ->allow_extra_args(false);
+  cmd_localize->add_option("-o,--out", loc_out, "Output directory")->required();
   CLI::App* cmd_schema =
       app.add_subcommand("schema", "Print every scenario key with type, unit, default and range");
   bool markdown = false;
@@ -445,6 +458,26 @@ int main(int argc, char** argv) {
       mineloop::app::runPlotScript("plot_report.py", grade_out);
       std::cout << report_text << "\nwrote " << grade_out
                 << "/{summary.json, scores.csv, report.md, figures/}\n";
+      return 0;
+    }
+    if (*cmd_localize) {
+      const mineloop::app::LocalizeCommand r =
+          mineloop::app::runLocalizeCommand(loc_dir, loc_matcher, loc_overrides);
+      mineloop::app::OutputSet files;
+      files.add("localization.csv", r.result.csv);
+      files.add("mapper_input.json", mineloop::mapper::mapperInputJson(r.result.input).dump() + "\n");
+      nlohmann::json summary = {{"matcher", r.matcher}, {"run", loc_dir},
+                                {"localization", r.result.summary},
+                                {"timing_s", {{"localization", {{r.matcher, r.result.timing}}}}}};
+      files.add("summary.json", summary.dump(2) + "\n");
+      files.commit(loc_out);
+      const nlohmann::json& l = r.result.summary;
+      std::cout << r.matcher << ": true map " << (l["truth_on_top"].get<bool>() ? "on top" : "not on top")
+                << " (rank " << l["truth_rank"] << ", posterior " << l["truth_posterior"] << "), "
+                << l["false_merges"] << " false and " << l["missed_merges"]
+                << " missed merges, " << l["closures_settled"] << " of " << l["closures"]
+                << " loop closures settled\nwrote " << loc_out
+                << "/{localization.csv, mapper_input.json, summary.json}\n";
       return 0;
     }
     if (*cmd_sweep) {

@@ -132,11 +132,11 @@ Param matcherKindParam() {
   return p;
 }
 
-/// A parameter a matcher declares: key matcher.NAME for the paper's (the scenario keys it has
-/// always had), matcher.KIND.NAME for every other matcher's.
-Param declaredParam(const std::string& kind, const matcher::ParamDecl& d) {
+using ValuesOf = std::function<matcher::ParamValues&(Scenario&)>;
+
+/// A parameter a module declares, under scenario key `key`, its value in `values(scenario)`.
+Param declaredParam(const std::string& key, const matcher::ParamDecl& d, const ValuesOf& values) {
   using T = matcher::ParamDecl::Type;
-  const std::string key = kind == "paper" ? "matcher." + d.name : "matcher." + kind + "." + d.name;
   const auto text = [t = d.type](double v) {
     return t == T::kBool ? std::string(v != 0.0 ? "true" : "false")
            : t == T::kInt ? std::to_string(static_cast<long long>(v))
@@ -165,10 +165,21 @@ Param declaredParam(const std::string& kind, const matcher::ParamDecl& d) {
     if (d.type != T::kBool && (v < d.lo || v > d.hi))
       throw InputError(where + ": " + key + " = " + t + " is out of range " + range +
                        (d.unit.empty() ? "" : " " + d.unit));
-    s.matcher.params.at(kind).set(d.name, v);
+    values(s).set(d.name, v);
   };
-  p.get = [=](const Scenario& s) { return text(s.matcher.params.at(kind).get(d.name)); };
+  p.get = [=](const Scenario& s) {
+    return text(values(const_cast<Scenario&>(s)).get(d.name));
+  };
   return p;
+}
+
+/// A matcher's parameter: key matcher.NAME for the paper's (the scenario keys it has always
+/// had), matcher.KIND.NAME for every other matcher's.
+Param matcherParam(const std::string& kind, const matcher::ParamDecl& d) {
+  const std::string key = kind == "paper" ? "matcher." + d.name : "matcher." + kind + "." + d.name;
+  return declaredParam(key, d, [kind](Scenario& s) -> matcher::ParamValues& {
+    return s.matcher.params.at(kind);
+  });
 }
 
 std::vector<Param> paramTable() {
@@ -356,7 +367,10 @@ std::vector<Param> paramTable() {
       matcherKindParam(),
   };
   for (const matcher::MatcherInfo& m : matcher::matcherRegistry())
-    for (const matcher::ParamDecl& d : m.params) table.push_back(declaredParam(m.name, d));
+    for (const matcher::ParamDecl& d : m.params) table.push_back(matcherParam(m.name, d));
+  for (const matcher::ParamDecl& d : mapper::mapperParams())
+    table.push_back(declaredParam("mapper." + d.name, d,
+                                  [](Scenario& s) -> matcher::ParamValues& { return s.mapper; }));
   return table;
 }
 

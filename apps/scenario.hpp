@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "mapper/settings.hpp"
 #include "matcher/params.hpp"
 #include "robot/controller.hpp"
 #include "robot/odometry.hpp"
@@ -66,6 +67,8 @@ struct Scenario {
   SensorSettings sensor;
   RobotSettings robot;
   MatcherScenario matcher;
+  /// The mapper's declared parameters (mapper/settings.hpp), keys mapper.NAME.
+  matcher::ParamValues mapper{mapper::mapperParams()};
 };
 
 /// One declared key.

@@ -30,6 +30,12 @@ std::string itemName(int index) {
   return buf;
 }
 
+/// The mapper's figures of summary.json's "localization" that sweep.csv carries, each as
+/// column localization_NAME.
+constexpr const char* kLocalizationColumns[] = {"truth_on_top",  "truth_posterior",
+                                               "false_merges",  "missed_merges",
+                                               "closures",      "closures_settled"};
+
 std::vector<std::string> header(const SweepSpec& spec) {
   std::vector<std::string> h{"item", "point", "seed_index", "seed"};
   for (const SweepParameter& p : spec.parameters) h.push_back(p.key);
@@ -45,6 +51,7 @@ std::vector<std::string> header(const SweepSpec& spec) {
     h.push_back(std::string(p) + "_recall");
     h.push_back(std::string(p) + "_false_positives");
   }
+  for (const char* c : kLocalizationColumns) h.push_back(std::string("localization_") + c);
   return h;
 }
 
@@ -56,7 +63,8 @@ std::vector<std::string> row(const SweepItem& item, const nlohmann::json& summar
                              std::to_string(item.seed_index), std::to_string(item.seed)};
   r.insert(r.end(), item.values.begin(), item.values.end());
   r.push_back(status);
-  constexpr std::size_t kResultColumns = 6 + 2 * 5 * 2 + 2 * 2;  // after status, as in header()
+  constexpr std::size_t kResultColumns =  // after status, as in header()
+      6 + 2 * 5 * 2 + 2 * 2 + std::size(kLocalizationColumns);
   if (!summary.is_object()) {
     r.resize(r.size() + kResultColumns);
     return r;
@@ -91,6 +99,19 @@ std::vector<std::string> row(const SweepItem& item, const nlohmann::json& summar
     after_classifier.push_back(count(last, "incorrect"));
   }
   r.insert(r.end(), after_classifier.begin(), after_classifier.end());
+  // The mapper fed by the run's matcher, held out (empty when the run had none).
+  const nlohmann::json loc = summary.value("localization", nlohmann::json::object());
+  for (const char* c : kLocalizationColumns) {
+    if (!loc.contains(c)) {
+      r.emplace_back();
+    } else if (loc[c].is_boolean()) {
+      r.push_back(loc[c].get<bool>() ? "1" : "0");
+    } else if (loc[c].is_number_integer()) {
+      r.push_back(std::to_string(loc[c].get<long long>()));
+    } else {
+      r.push_back(fixed(loc[c].get<double>(), 6));
+    }
+  }
   return r;
 }
 

@@ -2,6 +2,7 @@
 # simulator type, no Bullet, Embree or worldgen: they run on real robot data too.
 add_library(mineloop_matcher
   params.cpp             # declared parameters
+  calibration.cpp        # a matcher's output as a likelihood ratio (for mappers)
   registry.cpp           # matchers by name
   threshold_matcher.cpp  # the baselines' shared shape: degree gate, score, learnt threshold
   tricp.cpp              # trimmed ICP, 2D and 3D (nanoflann)

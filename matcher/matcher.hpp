@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "matcher/calibration.hpp"
 #include "matcher/node.hpp"
 #include "matcher/params.hpp"
 
@@ -64,6 +65,9 @@ class Matcher {
   virtual void loadModel(const nlohmann::json& model, const std::string& source) = 0;
   /// Scores every ordered pair; the same bytes whatever the number of threads.
   virtual ScoreRun scoreAll(const std::vector<NodeRecord>& nodes) const = 0;
+  /// What the trained model's outputs mean as evidence for a mapper (calibration.hpp), from
+  /// what train() saw and kept in the model; no degrees before training.
+  virtual Calibration calibration() const = 0;
 };
 
 /// The stage name of a pair: stages[stage], or "accepted" past the last one.

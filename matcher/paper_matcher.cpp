@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "common/json_fields.hpp"
+
 namespace mineloop::matcher {
 namespace {
 
@@ -53,11 +55,12 @@ PairScore toPairScore(const PairResult& p) {
   // The node frames coincide before any alignment (the paper's initial guess, Sec. 3.2).
   s.T_target_source = p.T_target_source;
   const double none = std::numeric_limits<double>::quiet_NaN();
-  for (int e = 0; e < kErrorElements; ++e) s.features.push_back(p.errors(e));
-  s.features.insert(s.features.end(),
-                    {p.xi2d, p.xi3d, p.probability,
-                     p.has2d ? static_cast<double>(p.status2d) : none,
-                     p.has3d ? static_cast<double>(p.status3d) : none});
+  s.features.resize(kErrorElements);
+  for (int e = 0; e < kErrorElements; ++e) s.features[e] = p.errors(e);
+  for (const double v : {p.xi2d, p.xi3d, p.probability,
+                         p.has2d ? static_cast<double>(p.status2d) : none,
+                         p.has3d ? static_cast<double>(p.status3d) : none})
+    s.features.push_back(v);
   return s;
 }
 
@@ -69,6 +72,29 @@ void PaperMatcher::train(const std::vector<LabelledNodes>& sets) {
       matcher::train(labelled, model_.config.match, model_.config.training), model_.config);
   // Scored with the model as written, so a model file read back gives the same pairs.
   model_ = paperModelFromJson(model_json_, "trained model");
+}
+
+Calibration PaperMatcher::calibration() const {
+  Calibration c;
+  c.first_compared = static_cast<int>(Stage::kRadius);
+  c.scored_from = static_cast<int>(Stage::kClassifier);
+  const std::string src = "model";
+  const double w = jsonNumber(jsonField(model_json_, "settings", src), "positive_weight", src);
+  if (!model_json_.contains("degrees")) return c;
+  for (const auto& [key, d] : model_json_["degrees"].items()) {
+    const std::string where = src + ": degrees." + key;
+    const double n = jsonNumber(d, "training_pairs", where), k = jsonNumber(d, "training_correct", where);
+    const nlohmann::json& ar = jsonField(d, "after_radius", where);
+    const nlohmann::json& am = jsonField(d, "after_mse2d", where);
+    const double nr = jsonNumber(ar, "pairs", where), kr = jsonNumber(ar, "correct", where);
+    const double nm = jsonNumber(am, "pairs", where), km = jsonNumber(am, "correct", where);
+    DegreeCalibration dc;
+    dc.stopped = {{k - kr, (n - k) - (nr - kr)}, {kr - km, (nr - kr) - (nm - km)}};
+    dc.scored = {km, nm - km};
+    dc.base_rate = nm > 0.0 ? w * km / (w * km + nm - km) : 0.0;
+    c.degrees[std::stoi(key)] = dc;
+  }
+  return c;
 }
 
 void PaperMatcher::loadModel(const nlohmann::json& model, const std::string& source) {

@@ -17,6 +17,10 @@ class PaperMatcher : public Matcher {
   nlohmann::json modelJson() const override { return model_json_; }
   void loadModel(const nlohmann::json& model, const std::string& source) override;
   ScoreRun scoreAll(const std::vector<NodeRecord>& nodes) const override;
+  /// From the counts training saw per degree (model.json "degrees"): pairs stopped by the
+  /// radius and the 2D MSE thresholds, and the classifier's posterior at the weighted base
+  /// rate it was fitted at, w c / (w c + n - c) (positive_weight w, Sec. 4.5).
+  Calibration calibration() const override;
 
  private:
   PaperModel model_;

@@ -53,6 +53,7 @@ void ThresholdMatcher::train(const std::vector<LabelledNodes>& sets) {
       }
     }
   }
+  calibration_ = plattCalibration(scored, 1);
   threshold_ = maxF1Threshold(std::move(scored));
 }
 
@@ -72,7 +73,8 @@ nlohmann::json ThresholdMatcher::modelJson() const {
           {"settings", settings},
           {"threshold", std::isfinite(threshold_) ? nlohmann::json(threshold_) : nlohmann::json()},
           {"training_pairs", training_pairs_},
-          {"training_correct", training_correct_}};
+          {"training_correct", training_correct_},
+          {"calibration", matcher::calibrationJson(calibration_)}};
 }
 
 void ThresholdMatcher::loadModel(const nlohmann::json& m, const std::string& source) {
@@ -103,6 +105,10 @@ void ThresholdMatcher::loadModel(const nlohmann::json& m, const std::string& sou
                            : jsonNumber(m, "threshold", source);
   training_pairs_ = static_cast<int>(jsonNumber(m, "training_pairs", source));
   training_correct_ = static_cast<int>(jsonNumber(m, "training_correct", source));
+  // Models written before the mapper had no calibration: no evidence (no degrees).
+  calibration_ = m.contains("calibration")
+                     ? calibrationFromJson(m["calibration"], source + ": calibration")
+                     : Calibration{};
 }
 
 ScoreRun ThresholdMatcher::scoreAll(const std::vector<NodeRecord>& nodes) const {

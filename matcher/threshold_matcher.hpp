@@ -27,6 +27,7 @@ class ThresholdMatcher : public Matcher {
   nlohmann::json modelJson() const override;
   void loadModel(const nlohmann::json& model, const std::string& source) override;
   ScoreRun scoreAll(const std::vector<NodeRecord>& nodes) const override;
+  Calibration calibration() const override { return calibration_; }
 
   double threshold() const { return threshold_; }
   const ParamValues& params() const { return params_; }
@@ -42,6 +43,7 @@ class ThresholdMatcher : public Matcher {
   ParamValues params_;
   double threshold_;
   int training_pairs_ = 0, training_correct_ = 0;
+  Calibration calibration_;  ///< Platt on the training pairs' scores
 };
 
 }  // namespace mineloop::matcher

@@ -7,7 +7,8 @@ Reads DIR/summary.json, plan.json, pairs.csv and/or pairs_in_sample.csv (those o
 protocols in report/funnel.csv), dataset/observations.json, scenario.resolved.yaml (optional:
 matcher.accept_probability, default 0.1), model.json and model_in_sample.json (optional: the
 thresholds learnt per degree) and the tables of DIR/report/ (funnel.csv, track.csv, nodes.csv, curves.csv,
-curves.json, overlays.json and the overlay clouds it names). Writes DIR/figures/*.png and
+curves.json, overlays.json and the overlay clouds it names) and, when summary.json has the
+mapper's results, the localization.csv of each matcher it names. Writes DIR/figures/*.png and
 DIR/report.md. Exit code 2 with a one-line message when an input is missing or malformed;
 nothing is written in that case.
 """
@@ -21,6 +22,7 @@ import numpy as np
 sys.dont_write_bytecode = True  # keep the source tree clean
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import plotlib as pl  # noqa: E402
+import plot_localization  # noqa: E402
 import plot_matchers  # noqa: E402
 from plotlib import InputError  # noqa: E402
 
@@ -331,6 +333,18 @@ def load_learnt_thresholds(d):
                 raise InputError(path, f"degree {key}: accept_probability {t!r} not in [0, 1]")
             out[proto][int(key)] = float(t)
     return out
+
+
+def load_localization(d, summary):
+    """The mapper's results per matcher with the plan and the nodes its map figures are
+    drawn on, or None for a run without mapper output."""
+    loc = plot_localization.load(d, summary)
+    if loc is None:
+        return None
+    nodes_path = os.path.join(d, "report", "nodes.csv")
+    nodes = load_nodes(nodes_path)
+    plot_localization.check_nodes(loc, nodes_path, nodes)
+    return {"matchers": loc, "plan": load_plan(os.path.join(d, "plan.json")), "nodes": nodes}
 
 
 def accept_threshold(data, proto, degree):
@@ -820,6 +834,30 @@ BASIS_TEXT = {
 }
 
 
+def localization_markdown(loc):
+    """The section of report.md on the mapper: the table, then the figures."""
+    L = ["## Global localization (the mapper)", ""]
+    L += plot_localization.markdown(loc["matchers"])
+    L += ["![localization](figures/localization.png)", "",
+          "Per matcher (one line each), after each arrival: the number of maps the mapper "
+          "holds (top, log scale) and the rank of the true map among them (bottom; an x "
+          "where it is not held).", ""]
+    for m in loc["matchers"]:
+        L += [f"![map, {m['name']}](figures/localization_map_{m['name']}.png)", ""]
+    L += ["Each map is the best final map of one matcher, drawn where the data set's truth "
+          "puts each arrival (the mapper never sees it): green dots are arrivals of a place "
+          "that is exactly one junction, red lines join the junctions of a place that merges "
+          "several, orange rings mark a junction split into several places.", ""]
+    return L
+
+
+def save_localization(loc, save):
+    save(plot_localization.fig_hypotheses(loc["matchers"]), "localization.png")
+    for m in loc["matchers"]:
+        save(plot_localization.fig_map(loc["plan"], loc["nodes"], m["rows"], m["name"],
+                                       m["summary"]), f"localization_map_{m['name']}.png")
+
+
 def write_report(data, figs):
     s, funnel = data["summary"], data["funnel"]
     protos = data["protocols"]
@@ -1020,10 +1058,28 @@ def write_report(data, figs):
             L.append("")
     if data.get("matchers") is not None:
         L += plot_matchers.markdown(data["matchers"])
+    if data.get("localization") is not None:
+        L += localization_markdown(data["localization"])
     pl.write_text(os.path.join(data["dir"], "report.md"), "\n".join(L).rstrip() + "\n")
 
 
 # =======================================================================================
+
+def report_side_by_side(d, summary, matchers, save):
+    """report.md of a directory whose first matcher is not the paper's: every matcher's
+    curves and, when the run has them, the mapper's results."""
+    if matchers is None:
+        raise InputError(os.path.join(d, "report", "matchers.csv"), "missing")
+    loc = load_localization(d, summary)
+    save(plot_matchers.fig_pr(matchers), "matchers_pr.png")
+    save(plot_matchers.fig_roc(matchers), "matchers_roc.png")
+    title = summary.get("name") or summary.get("scores") or d
+    L = [f"# mineloop report: {title}", ""] + plot_matchers.markdown(matchers)
+    if loc is not None:
+        save_localization(loc, save)
+        L += localization_markdown(loc)
+    pl.write_text(os.path.join(d, "report.md"), "\n".join(L).rstrip() + "\n")
+
 
 def main(argv):
     if len(argv) != 1:
@@ -1044,16 +1100,11 @@ def main(argv):
     if isinstance(summary, dict) and (summary.get("format") == "mineloop.grade/1"
                                       or summary.get("matcher", "paper") != "paper"):
         # Scores graded from outside, or a run led by another matcher: the side-by-side part.
-        if matchers is None:
-            raise InputError(os.path.join(argv[0], "report", "matchers.csv"), "missing")
-        save(plot_matchers.fig_pr(matchers), "matchers_pr.png")
-        save(plot_matchers.fig_roc(matchers), "matchers_roc.png")
-        title = summary.get("name") or summary.get("scores") or argv[0]
-        L = [f"# mineloop report: {title}", ""] + plot_matchers.markdown(matchers)
-        pl.write_text(os.path.join(argv[0], "report.md"), "\n".join(L).rstrip() + "\n")
+        report_side_by_side(argv[0], summary, matchers, save)
         return 0
     data = load_all(argv[0])
     data["matchers"] = matchers
+    data["localization"] = load_localization(argv[0], summary)
 
     save(fig_map(data), "map.png")
     save(fig_funnel(data), "funnel.png")
@@ -1071,11 +1122,13 @@ def main(argv):
     if matchers is not None:
         save(plot_matchers.fig_pr(matchers), "matchers_pr.png")
         save(plot_matchers.fig_roc(matchers), "matchers_roc.png")
+    if data["localization"] is not None:
+        save_localization(data["localization"], save)
     # Figures of an earlier run that this run does not produce would be misleading.
     for name in sorted(os.listdir(figdir)):
         if name in written or not name.endswith(".png"):
             continue
-        if name.startswith("errors_deg") or name.startswith("overlay_"):
+        if name.startswith(("errors_deg", "overlay_", "localization")):
             os.remove(os.path.join(figdir, name))
     write_report(data, figs)
     return 0

@@ -35,6 +35,13 @@ RESULT_COLUMNS = ["held_out_recall", "held_out_false_positives", "in_sample_reca
 NUMBER_COLUMNS = ["observations", "pairs", "correct_pairs", "degree_accuracy",
                   "position_error_median_m", "radius_error_median_m"] + RESULT_COLUMNS
 STYLES = {"held_out": "-", "in_sample": "--"}
+# The mapper fed by each run's first matcher, held out (newer sweep.csv files only; empty
+# cells when the run had no mapper output).
+LOC_COLUMNS = ["localization_truth_on_top", "localization_truth_posterior",
+               "localization_false_merges", "localization_missed_merges",
+               "localization_closures", "localization_closures_settled"]
+LOC_COLOUR = "#1f77b4"
+FALSE_MERGE_COLOUR = "#d62728"
 
 
 # =======================================================================================
@@ -112,6 +119,31 @@ def load_spec(path):
     return spec
 
 
+def _localization_cells(t, k, r, present):
+    """The mapper's cells of row k into r (nan when empty, failed or not in the file)."""
+    for c in LOC_COLUMNS:
+        cell = t.rows[k][c].lower() if present else ""
+        if not r["ok"] or cell in ("", "nan"):
+            r[c] = math.nan
+            continue
+        r[c] = t.number(k, c)
+        if r[c] < 0:
+            t.fail(k, f"{c} = {r[c]} is negative")
+    if r["localization_truth_on_top"] not in (0.0, 1.0) and not math.isnan(
+            r["localization_truth_on_top"]):
+        t.fail(k, f"localization_truth_on_top = {r['localization_truth_on_top']} is not 0 or 1")
+    if r["localization_truth_posterior"] > 1 + 1e-6:
+        t.fail(k, f"localization_truth_posterior = {r['localization_truth_posterior']} is "
+                  f"above 1")
+    if r["localization_closures_settled"] > r["localization_closures"]:
+        t.fail(k, "localization_closures_settled is above localization_closures")
+
+
+def has_localization(rows):
+    """The sweep carries the mapper's results (the columns exist and are not all empty)."""
+    return any(not math.isnan(r["localization_truth_on_top"]) for r in rows)
+
+
 def load_rows(path, spec):
     stages = []
     for proto in pl.PROTOCOLS:
@@ -119,6 +151,11 @@ def load_rows(path, spec):
             stages += [f"{proto}_{st}_correct", f"{proto}_{st}_incorrect"]
     pkeys = [p["key"] for p in spec["parameters"]]
     t = pl.read_csv(path, BASE_COLUMNS + pkeys + stages + RESULT_COLUMNS)
+    present = [c for c in LOC_COLUMNS if c in t.header]
+    if present and len(present) != len(LOC_COLUMNS):
+        raise InputError(path, "header lacks column(s) " +
+                         ", ".join(c for c in LOC_COLUMNS if c not in present))
+    present = bool(present)
     rows = []
     seen = set()
     for k in range(len(t)):
@@ -150,6 +187,7 @@ def load_rows(path, spec):
                 r[c] = t.number(k, c)
                 if r[c] < 0:
                     t.fail(k, f"{c} = {r[c]} is negative")
+        _localization_cells(t, k, r, present)
         rows.append(r)
     points = {}
     for k, r in enumerate(rows):
@@ -220,6 +258,34 @@ def _draw(ax, xs, st, colour, style, band, label):
                     elinewidth=0.9, label=label, zorder=3)
 
 
+def _draw_localization(ax, xs, rows, lines, pc, band, key):
+    """The mapper's panel: the share of seeds with the true map on top (left axis) and the
+    false merges (right axis), one pair of lines per line of the other panels."""
+    twin = ax.twinx()
+    twin.grid(False)
+    for fixed, colour, lname in lines:
+        groups = [group(rows, {**fixed, pc: v}) for v in range(len(xs))]
+        share = [stats([r["localization_truth_on_top"] for r in g]) for g in groups]
+        share = [(m, m, m, n) for m, _, _, n in share]  # a share has no spread to show
+        _draw(ax, xs, share, colour if lname else LOC_COLOUR, "-", band, lname)
+        merges = [stats([r["localization_false_merges"] for r in g]) for g in groups]
+        _draw(twin, xs, merges, colour if lname else FALSE_MERGE_COLOUR, ":", band, None)
+    top = max([1.0] + [r["localization_false_merges"] for r in rows
+                       if not math.isnan(r["localization_false_merges"])])
+    ax.set_ylim(-0.02, 1.05)
+    twin.set_ylim(-0.02 * top, 1.05 * top)  # zero level with the share's zero
+    ax.set_ylabel("share of seeds with the true map on top")
+    twin.set_ylabel("false merges (pairs of arrivals)")
+    ax.set_title(f"Mapper (first matcher, held out): true map on top and false merges "
+                 f"against {key}")
+    single = lines[0][2] is None
+    handles = [Line2D([], [], color=LOC_COLOUR if single else "black", linestyle="-",
+                      marker="o", markersize=4, label="true map on top (share, left)"),
+               Line2D([], [], color=FALSE_MERGE_COLOUR if single else "black", linestyle=":",
+                      marker="o", markersize=4, label="false merges (mean, right)")]
+    ax.legend(handles=handles, loc="center left", fontsize=7.5)
+
+
 def fig_sweep(spec, rows):
     params = spec["parameters"]
     if len(params) <= 2:
@@ -227,8 +293,11 @@ def fig_sweep(spec, rows):
     else:
         columns = list(range(len(params)))
     ncol = len(columns)
-    fig, axes = plt.subplots(3, ncol, figsize=(6.6 * ncol + 1.2, 9.4), squeeze=False,
-                             gridspec_kw={"height_ratios": [3, 3, 1.8]}, layout="constrained")
+    loc = has_localization(rows)
+    nrow, heights = (4, [3, 3, 1.8, 2.6]) if loc else (3, [3, 3, 1.8])
+    fig, axes = plt.subplots(nrow, ncol, figsize=(6.6 * ncol + 1.2, 9.4 + 3.0 * loc),
+                             squeeze=False, gridspec_kw={"height_ratios": heights},
+                             layout="constrained")
     for c, pc in enumerate(columns):
         param = params[pc]
         xs = _x_positions(param)
@@ -253,12 +322,14 @@ def fig_sweep(spec, rows):
                   for v in range(len(xs))]
             _draw(axes[2, c], xs, st, colour if lname else "#444444", "-", band,
                   lname or "degree accuracy")
-        for r_ax in range(3):
+        if loc:
+            _draw_localization(axes[3, c], xs, rows, lines, pc, band, param["key"])
+        for r_ax in range(nrow):
             _setup_x(axes[r_ax, c], param)
         axes[0, c].set_ylabel("recall (correct pairs accepted / all correct)")
         axes[1, c].set_ylabel("false positives (incorrect pairs accepted)")
         axes[2, c].set_ylabel("degree accuracy")
-        axes[2, c].set_xlabel(param["key"] + ("" if len(params) <= 2 else
+        axes[nrow - 1, c].set_xlabel(param["key"] + ("" if len(params) <= 2 else
                                               " (mean over the other parameters)"))
         axes[0, c].set_title(f"Recall after the classifier against {param['key']}")
         axes[1, c].set_title(f"False positives after the classifier against {param['key']}")
@@ -293,8 +364,28 @@ def fig_sweep(spec, rows):
 # =======================================================================================
 # sweep.md
 
+LOC_HEADER = ["true map on top", "truth posterior", "false merges", "missed merges",
+              "closures settled"]
+
+
+def _localization_md(g):
+    """The mapper's cells of one point: seeds with the true map on top of the seeds with
+    mapper output, then means over those seeds."""
+    on = [r["localization_truth_on_top"] for r in g
+          if not math.isnan(r["localization_truth_on_top"])]
+    if not on:
+        return ["n/a"] * len(LOC_HEADER)
+
+    def m(col, digits):
+        return pl.fixed(stats([r[col] for r in g])[0], digits)
+    return [f"{int(sum(on))} of {len(on)}", m("localization_truth_posterior", 3),
+            m("localization_false_merges", 1), m("localization_missed_merges", 1),
+            f"{m('localization_closures_settled', 1)} of {m('localization_closures', 1)}"]
+
+
 def write_md(d, spec, rows):
     params = spec["parameters"]
+    loc = has_localization(rows)
     L = [f"# Sweep: {spec['name']}", ""]
     desc = "; ".join(f"`{p['key']}` over {', '.join(_label(v) for v in p['values'])}"
                      for p in params)
@@ -304,6 +395,13 @@ def write_md(d, spec, rows):
              f"correct pairs still accepted after the classifier; false positives are the "
              f"incorrect pairs accepted. Held out is trained on other mines, in sample on the "
              f"test mine itself (as the paper did).")
+    if loc:
+        L[-1] += (" The mapper is fed by each run's first matcher, held out: true map on top "
+                  "counts the seeds whose most probable final map groups the arrivals exactly "
+                  "by their true junctions; the truth posterior is the probability the mapper "
+                  "gives the true map; false and missed merges are pairs of arrivals wrongly "
+                  "put at one place or at different places; closures settled are the revisits "
+                  "the best map placed right from some arrival on, of all revisits.")
     L.append("")
     L.append("![sweep](sweep.png)")
     L.append("")
@@ -313,7 +411,7 @@ def write_md(d, spec, rows):
               ["runs ok", "observations", "correct pairs", "degree accuracy",
                "position error median (m)", "radius error median (m)",
                "held-out recall", "held-out false positives",
-               "in-sample recall", "in-sample false positives"])
+               "in-sample recall", "in-sample false positives"] + (LOC_HEADER if loc else []))
     L.append("| " + " | ".join(header) + " |")
     L.append("|" + "|".join(["---:"] * len(header)) + "|")
     points = sorted({r["point"] for r in rows})
@@ -329,7 +427,7 @@ def write_md(d, spec, rows):
                   m("degree_accuracy"), m("position_error_median_m"),
                   m("radius_error_median_m"), m("held_out_recall"),
                   m("held_out_false_positives", 1), m("in_sample_recall"),
-                  m("in_sample_false_positives", 1)])
+                  m("in_sample_false_positives", 1)] + (_localization_md(g) if loc else []))
         L.append("| " + " | ".join(cells) + " |")
     L.append("")
     failed = [r for r in rows if not r["ok"]]

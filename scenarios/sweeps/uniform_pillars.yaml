@@ -3,7 +3,7 @@
 name: uniform_pillars
 base: base.yaml
 seed: 1
-seeds: 2
+seeds: 3
 parameters:
   - key: mine.uniform
     values: [false, true]

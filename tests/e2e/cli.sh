@@ -6,7 +6,7 @@ bin=$1 src=$2 work=$3
 rm -rf "$work" && mkdir -p "$work"
 . "$(dirname "$0")/../checks.sh"
 
-for sub in "" generate run survey scan schema train match grade report sweep regress export; do
+for sub in "" generate run survey scan schema train match grade localize report sweep regress export; do
   check "--help $sub" expect_exit 0 "" $sub --help
 done
 
@@ -154,6 +154,40 @@ assert s["held_out"]["funnel"] == s["matchers"]["paper"]["held_out"]["funnel"]
 PY
 check "side by side: report table" grep -q "| fpfh_ransac | held out |" "$work/r1/report.md"
 check "side by side: figures" test -s "$work/r1/figures/matchers_pr.png"
+# Global localization: the mapper at the end of the run, for every matcher; `localize` on the
+# run's files gives the same bytes; bad input is exit 2 with nothing written.
+check "localization of the first matcher" test -s "$work/r1/localization.csv"
+for m in scancontext gicp fpfh_ransac radius_only; do
+  check "localization: $m" test -s "$work/r1/matchers/$m/localization.csv"
+  check "localize $m" expect_exit 0 "" localize "$work/r1" --matcher $m -o "$work/loc-$m"
+  check "localize reproduces run: $m" cmp "$work/r1/matchers/$m/localization.csv" "$work/loc-$m/localization.csv"
+done
+check "localize the first matcher" expect_exit 0 "" localize "$work/r1" -o "$work/loc-paper"
+check "localize reproduces run: paper" cmp "$work/r1/localization.csv" "$work/loc-paper/localization.csv"
+check "localization in the summary" python3 - "$work/r1/summary.json" "$all_matchers" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+for m in sys.argv[2].split(","):
+    l = s["matchers"][m]["held_out"]["localization"]
+    assert l["arrivals"] == s["observations"], m
+    assert 0.0 <= l["truth_posterior"] <= 1.0 + 1e-9, m
+    assert l["closures"] + l["true_places"] == l["arrivals"], m
+    assert s["timing_s"]["localization"][m]["total"] > 0, m
+assert s["localization"] == s["matchers"]["paper"]["held_out"]["localization"]
+PY
+check "localize with K = 1" expect_exit 0 "" localize "$work/r1" --matcher radius_only --set mapper.max_hypotheses=1 -o "$work/loc-k1"
+check "K = 1 keeps one hypothesis" python3 -c "
+import csv, sys
+rows = list(csv.DictReader(open('$work/loc-k1/localization.csv')))
+assert rows and all(r['live_hypotheses'] == '1' for r in rows)"
+check "localize: unknown mapper key" expect_exit 2 "$work/bad-loc1" localize "$work/r1" --set mapper.max_hypothesis=5 -o "$work/bad-loc1"
+check "localize: out of range" expect_exit 2 "$work/bad-loc2" localize "$work/r1" --set mapper.max_hypotheses=0 -o "$work/bad-loc2"
+check "localize: not a mapper key" expect_exit 2 "$work/bad-loc3" localize "$work/r1" --set mine.cols=3 -o "$work/bad-loc3"
+check "localize: unknown matcher" expect_exit 2 "$work/bad-loc4" localize "$work/r1" --matcher nope -o "$work/bad-loc4"
+check "localize: no run" expect_exit 2 "$work/bad-loc5" localize "$work/nothing" -o "$work/bad-loc5"
+mkdir -p "$work/badloc" && cp -r "$work/r1/dataset" "$work/r1/summary.json" "$work/r1/scenario.resolved.yaml" "$work/r1/model.json" "$work/r1/scores.csv" "$work/badloc/"
+head -c 200 "$work/r1/pairs.csv" >"$work/badloc/pairs.csv"
+check "localize: truncated pairs.csv" expect_exit 2 "$work/bad-loc6" localize "$work/badloc" -o "$work/bad-loc6"
 check "train --matcher" expect_exit 0 "" train "$work/r1/training/mine_1" --matcher radius_only -o "$work/rm/model.json"
 check "match with a baseline's model" expect_exit 0 "" match "$work/r1" --model "$work/rm/model.json" -o "$work/rm/out"
 check "baseline's match reproduces run" cmp "$work/r1/matchers/radius_only/scores.csv" "$work/rm/out/scores.csv"

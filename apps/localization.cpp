@@ -1,0 +1,186 @@
+#include "apps/localization.hpp"
+
+#include <cstdlib>
+#include <map>
+#include <sstream>
+#include <unordered_map>
+
+#include "apps/output.hpp"
+#include "apps/scenario.hpp"
+#include "common/error.hpp"
+#include "common/json_fields.hpp"
+#include "mapper/evidence.hpp"
+#include "mapper/mapper.hpp"
+#include "matcher/registry.hpp"
+#include "results/localization_files.hpp"
+#include "results/pair_files.hpp"
+
+namespace mineloop::app {
+namespace {
+
+std::vector<std::string> splitCsv(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream in(line);
+  while (std::getline(in, cell, ',')) out.push_back(cell);
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+std::size_t column(const std::vector<std::string>& header, const std::string& name,
+                   const std::string& source) {
+  for (std::size_t k = 0; k < header.size(); ++k)
+    if (header[k] == name) return k;
+  throw InputError(source + ": line 1: no column \"" + name + "\"");
+}
+
+double number(const std::string& text, const std::string& where) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0') throw InputError(where + ": \"" + text + "\" is not a number");
+  return v;
+}
+
+}  // namespace
+
+std::vector<mapper::OdometrySample> parseOdometryCsv(const std::string& text,
+                                                     const std::string& source) {
+  std::istringstream in(text);
+  std::string line;
+  if (!std::getline(in, line)) throw InputError(source + ": empty");
+  const std::vector<std::string> header = splitCsv(line);
+  const std::size_t ct = column(header, "t", source), cx = column(header, "odom_x", source),
+                    cy = column(header, "odom_y", source), cw = column(header, "odom_yaw", source);
+  std::vector<mapper::OdometrySample> out;
+  for (int row = 2; std::getline(in, line); ++row) {
+    if (line.empty()) continue;
+    const std::vector<std::string> cells = splitCsv(line);
+    const std::string where = source + ": line " + std::to_string(row);
+    if (cells.size() != header.size())
+      throw InputError(where + ": " + std::to_string(cells.size()) + " fields, the header has " +
+                       std::to_string(header.size()));
+    mapper::OdometrySample s;
+    s.t = number(cells[ct], where);
+    s.pose = {number(cells[cx], where), number(cells[cy], where), number(cells[cw], where)};
+    if (!out.empty() && s.t < out.back().t) throw InputError(where + ": time goes backwards");
+    out.push_back(s);
+  }
+  return out;
+}
+
+void readPairStages(const std::string& text, const std::string& source,
+                    const std::vector<std::string>& stages,
+                    std::vector<matcher::PairScore>& pairs) {
+  std::istringstream in(text);
+  std::string line;
+  if (!std::getline(in, line)) throw InputError(source + ": empty");
+  const std::vector<std::string> header = splitCsv(line);
+  const std::size_t ci = column(header, "i", source), cj = column(header, "j", source),
+                    cs = column(header, "stage", source);
+  std::map<std::string, int> index;
+  for (int k = 0; k <= static_cast<int>(stages.size()); ++k)
+    index[matcher::stageName(stages, k)] = k;
+  std::map<std::pair<int, int>, int> stage_of;
+  for (int row = 2; std::getline(in, line); ++row) {
+    if (line.empty()) continue;
+    const std::vector<std::string> cells = splitCsv(line);
+    const std::string where = source + ": line " + std::to_string(row);
+    if (cells.size() <= std::max({ci, cj, cs})) throw InputError(where + ": too few fields");
+    const auto st = index.find(cells[cs]);
+    if (st == index.end()) throw InputError(where + ": unknown stage \"" + cells[cs] + "\"");
+    stage_of[{static_cast<int>(number(cells[ci], where)),
+              static_cast<int>(number(cells[cj], where))}] = st->second;
+  }
+  for (matcher::PairScore& p : pairs) {
+    const auto it = stage_of.find({p.i, p.j});
+    if (it == stage_of.end())
+      throw InputError(source + ": no row for the pair " + std::to_string(p.i) + "," +
+                       std::to_string(p.j));
+    p.stage = it->second;
+  }
+}
+
+Localization localizeDataset(const Dataset& ds, const std::vector<mapper::OdometrySample>& odometry,
+                             const std::vector<matcher::PairScore>& pairs,
+                             const matcher::Calibration& calibration,
+                             const mapper::MapperSettings& settings) {
+  if (ds.stops.size() != ds.nodes.size() || ds.nodes.empty())
+    throw InputError(ds.source +
+                     ": the mapper needs time_s, branch_headings_rad (one per "
+                     "corridor), arrival_heading_rad and odom_local in every observation");
+  if (ds.truth.junction.size() != ds.nodes.size())
+    throw InputError(ds.source + ": no truth.junction to grade the map against");
+  // Arrival order is time order (ids need not be).
+  std::vector<std::size_t> order(ds.stops.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return ds.stops[a].time < ds.stops[b].time;
+  });
+  std::vector<mapper::SensedStop> stops;
+  std::vector<int> junction;
+  for (const std::size_t k : order) {
+    stops.push_back(ds.stops[k]);
+    junction.push_back(ds.truth.junction[k]);
+  }
+  std::vector<mapper::Arrival> arrivals;
+  try {
+    arrivals = mapper::arrivalsFromOdometry(stops, odometry, settings.departure_distance);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(ds.source + ": " + e.what());
+  }
+  std::unordered_map<int, int> degree_of;
+  for (const mapper::Arrival& a : arrivals) degree_of[a.id] = a.degree;
+  Localization out;
+  out.input.evidence =
+      mapper::evidenceFromScores(pairs, calibration, degree_of, settings.max_log_lr);
+  out.input.arrivals = arrivals;
+  out.input.junction = junction;
+  mapper::Mapper m(settings, out.input.evidence);
+  out.grade = results::localizeAndGrade(m, arrivals, junction, &out.seconds);
+  out.grade.truth_contradicted_at =
+      results::truthContradictedAt(m.arrivals(), junction, out.input.evidence, settings);
+  out.csv = results::localizationCsv(out.grade);
+  out.summary = results::localizationJson(out.grade);
+  out.summary["max_hypotheses"] = settings.max_hypotheses;
+  out.summary["prune_ratio"] = settings.prune_ratio;
+  out.timing = results::localizationTimingJson(out.seconds);
+  return out;
+}
+
+LocalizeCommand runLocalizeCommand(const std::filesystem::path& run_dir, const std::string& name,
+                                   const std::vector<std::string>& overrides) {
+  for (const std::string& o : overrides)
+    if (o.rfind("mapper.", 0) != 0)
+      throw InputError("--set " + o + ": only mapper.* keys apply to localize");
+  const std::filesystem::path summary_path = run_dir / "summary.json";
+  const nlohmann::json summary = parseJson(readFile(summary_path), summary_path.string());
+  LocalizeCommand out;
+  out.matcher = name.empty() ? jsonString(summary, "matcher", summary_path.string()) : name;
+  const std::string where = summary_path.string() + ": matchers." + out.matcher + ".held_out";
+  const nlohmann::json& matchers = jsonField(summary, "matchers", summary_path.string());
+  if (!matchers.contains(out.matcher))
+    throw InputError(summary_path.string() + ": the run graded no matcher \"" + out.matcher + "\"");
+  const nlohmann::json& entry = jsonField(matchers[out.matcher], "held_out", where);
+  const std::filesystem::path model_path = run_dir / jsonString(entry, "model", where);
+  const nlohmann::json model = parseJson(readFile(model_path), model_path.string());
+  const std::unique_ptr<matcher::Matcher> m = matcher::matcherFromModel(model, model_path.string());
+  const matcher::Calibration calibration = m->calibration();
+  if (calibration.degrees.empty())
+    throw InputError(model_path.string() + ": no calibration in the model (train it again)");
+  const Scenario sc = parseScenario(readFile(run_dir / "scenario.resolved.yaml"),
+                                    (run_dir / "scenario.resolved.yaml").string(), overrides);
+  const Dataset ds = loadDataset(run_dir, true);
+  std::vector<int> ids;
+  for (const matcher::NodeRecord& n : ds.nodes) ids.push_back(n.id);
+  const std::filesystem::path scores_path = run_dir / jsonString(entry, "scores_file", where);
+  const std::filesystem::path pairs_path = run_dir / jsonString(entry, "pairs_file", where);
+  std::vector<matcher::PairScore> pairs =
+      results::parseScoresCsv(readFile(scores_path), scores_path.string(), ids).pairs;
+  readPairStages(readFile(pairs_path), pairs_path.string(), m->stages(), pairs);
+  const std::filesystem::path traj = run_dir / "dataset" / "trajectory.csv";
+  out.result = localizeDataset(ds, parseOdometryCsv(readFile(traj), traj.string()), pairs,
+                               calibration, mapper::mapperSettings(sc.mapper));
+  return out;
+}
+
+}  // namespace mineloop::app

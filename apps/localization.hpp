@@ -1,0 +1,58 @@
+#pragma once
+/// Global localization end to end: a data set's arrivals (sensed stops and odometry), one
+/// matcher's pairs and calibration, the mapper, and the grade against the true map. `run`
+/// calls it for every graded matcher; `mineloop localize` on a finished run's files.
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "apps/dataset.hpp"
+#include "mapper/arrival.hpp"
+#include "mapper/input_json.hpp"
+#include "mapper/settings.hpp"
+#include "matcher/calibration.hpp"
+#include "matcher/matcher.hpp"
+#include "results/map_grading.hpp"
+
+namespace mineloop::app {
+
+/// The odometry columns of trajectory.csv (t, odom_x, odom_y, odom_yaw, found by name; the
+/// truth columns beside them are not read). InputError naming `source` and the line.
+std::vector<mapper::OdometrySample> parseOdometryCsv(const std::string& text,
+                                                     const std::string& source);
+
+/// The stage of each pair from a pairs.csv (column "stage", names of `stages` or
+/// "accepted"), keyed like PairEvidence: InputError naming `source` and the line.
+void readPairStages(const std::string& text, const std::string& source,
+                    const std::vector<std::string>& stages, std::vector<matcher::PairScore>& pairs);
+
+struct Localization {
+  mapper::MapperInput input;  ///< what the mapper saw (mapper_input.json), truth apart
+  results::LocalizationGrade grade;
+  std::vector<double> seconds;  ///< wall time per arrival [s]
+  std::string csv;              ///< localization.csv
+  nlohmann::json summary;       ///< summary.json's "localization"
+  nlohmann::json timing;        ///< timing_s
+};
+
+/// The mapper over `dataset`'s arrivals (its stops and `odometry`), fed with `pairs` through
+/// `calibration`, graded against the data set's true junctions. InputError when the data set
+/// has no stops (observations without time_s, branch_headings_rad, arrival_heading_rad or
+/// odom_local) or no truth.
+Localization localizeDataset(const Dataset& dataset,
+                             const std::vector<mapper::OdometrySample>& odometry,
+                             const std::vector<matcher::PairScore>& pairs,
+                             const matcher::Calibration& calibration,
+                             const mapper::MapperSettings& settings);
+
+/// `mineloop localize RUN_DIR [--matcher NAME] [--set mapper.KEY=VALUE]`: the held-out model,
+/// pairs and scores of a finished run's matcher (the run's first when `name` is empty).
+struct LocalizeCommand {
+  std::string matcher;
+  Localization result;
+};
+LocalizeCommand runLocalizeCommand(const std::filesystem::path& run_dir, const std::string& name,
+                                   const std::vector<std::string>& overrides);
+
+}  // namespace mineloop::app

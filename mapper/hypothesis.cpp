@@ -1,0 +1,153 @@
+#include "mapper/hypothesis.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <optional>
+
+#include "mapper/evidence.hpp"
+#include "mapper/settings.hpp"
+
+namespace mineloop::mapper {
+namespace {
+
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+
+double logNormal(double x, double sigma) {
+  return -0.5 * (x / sigma) * (x / sigma) - std::log(sigma * std::sqrt(kTwoPi));
+}
+
+/// The corridor end the robot left the previous place by, when it is known (eq. 2).
+std::optional<CorridorEnd> departureEnd(const Hypothesis& h, const std::vector<Arrival>& arrivals,
+                                        std::size_t t) {
+  if (t == 0) return std::nullopt;
+  const Arrival& a = arrivals[t];
+  const Arrival& prev = arrivals[t - 1];
+  if (a.previous_exit < 0 || prev.degree <= 0 || a.entry < 0 || a.degree <= 0) return std::nullopt;
+  const int p = h.place[t - 1];
+  return CorridorEnd{p, (a.previous_exit + h.rotation[t - 1]) % prev.degree};
+}
+
+const Link& linkAt(const Hypothesis& h, const CorridorEnd& e) {
+  return h.places[e.place].links[e.corridor];
+}
+
+/// Eq. 3: the corridor just driven against what the map knows of it, relative to the
+/// density of a corridor not known yet (uniform length in [0, range], uniform turn).
+double odometryTerm(const Link& known, const Arrival& a, const MapperSettings& s) {
+  if (!std::isfinite(a.length) || !std::isfinite(a.turn)) return 0.0;
+  const double sigma_l = std::max(s.length_sigma_min, s.length_sigma_rel * known.length);
+  return logNormal(a.length - known.length, sigma_l) + std::log(s.length_range) +
+         logNormal(wrapAngle(a.turn - known.turn), s.turn_sigma) + std::log(kTwoPi);
+}
+
+/// Eq. 5: the arrival's corridor headings against the place's, rotated: the root mean square
+/// of the wrapped differences (a wrong rotation is off at every corridor; a circular mean would
+/// let opposite differences cancel), with an error that grows with the odometry path since
+/// the place was last seen.
+double headingTerm(const Place& p, const Arrival& a, int r, const MapperSettings& s) {
+  if (s.heading_sigma <= 0.0 || a.degree == 0) return 0.0;
+  double sum2 = 0.0;
+  for (int k = 0; k < a.degree; ++k) {
+    const double d = wrapAngle(a.headings[k] - p.headings[(k + r) % a.degree]);
+    sum2 += d * d;
+  }
+  const double rms = std::sqrt(sum2 / a.degree);
+  const double sigma = s.heading_sigma + s.heading_drift * (a.odometer - p.odometer) / 100.0;
+  return logNormal(rms, sigma) + std::log(kTwoPi);
+}
+
+/// Eq. 4: the mean over the place's observations of the clamped log LR (they are not
+/// independent evidence).
+double matcherTerm(const Place& p, const std::vector<Arrival>& arrivals, const Arrival& a,
+                   const PairEvidence& evidence, double max_log_lr) {
+  double sum = 0.0;
+  for (const int s : p.members)
+    sum += std::clamp(evidence.logLr(a.id, arrivals[s].id), -max_log_lr, max_log_lr);
+  return p.members.empty() ? 0.0 : sum / static_cast<double>(p.members.size());
+}
+
+}  // namespace
+
+std::vector<Branch> branches(const Hypothesis& h, const std::vector<Arrival>& arrivals,
+                             std::size_t t, const PairEvidence& evidence,
+                             const MapperSettings& settings, int* candidates) {
+  const Arrival& a = arrivals[t];
+  const std::optional<CorridorEnd> left = departureEnd(h, arrivals, t);
+  const bool left_known = left && linkAt(h, *left).to.place >= 0;
+  int m = 0;  // eq. 1: M, the (place, rotation) options of this degree
+  for (const Place& p : h.places) m += p.degree == a.degree && a.degree > 0 ? a.degree : 0;
+  if (candidates) *candidates = m;
+
+  std::vector<Branch> out;
+  const int fresh = static_cast<int>(h.places.size());
+  if (!left_known) {  // a new place: its corridor ends are all unknown
+    Branch b;
+    b.place = fresh;
+    b.log_prior = m > 0 ? std::log(settings.new_place_prior) : 0.0;
+    out.push_back(b);
+  }
+  if (m == 0) return out;
+  const double log_merge = std::log1p(-settings.new_place_prior) - std::log(m);
+  for (int p = 0; p < fresh; ++p) {
+    const Place& place = h.places[p];
+    if (place.degree != a.degree) continue;  // a degree mismatch never merges
+    const double log_matcher = matcherTerm(place, arrivals, a, evidence, settings.max_log_lr);
+    for (int r = 0; r < a.degree; ++r) {
+      Branch b;
+      b.place = p;
+      b.rotation = r;
+      if (left && a.entry >= 0) {
+        const CorridorEnd entry{p, (a.entry + r) % a.degree};
+        if (left_known) {
+          if (!(linkAt(h, *left).to == entry)) continue;  // the corridor leads elsewhere
+          b.log_odometry = odometryTerm(linkAt(h, *left), a, settings);
+        } else if (linkAt(h, entry).to.place >= 0 || entry == *left) {
+          continue;  // the corridor arrived by is known to lead elsewhere
+        }
+      }
+      b.log_prior = log_merge;
+      b.log_matcher = log_matcher;
+      b.log_heading = headingTerm(place, a, r, settings);
+      out.push_back(b);
+    }
+  }
+  return out;
+}
+
+Hypothesis extend(const Hypothesis& h, const std::vector<Arrival>& arrivals, std::size_t t,
+                  const Branch& b) {
+  const Arrival& a = arrivals[t];
+  Hypothesis out = h;
+  const std::optional<CorridorEnd> left = departureEnd(h, arrivals, t);
+  if (b.place == static_cast<int>(out.places.size())) {
+    Place p;
+    p.degree = a.degree;
+    p.headings.assign(a.degree, 0.0);
+    p.links.assign(a.degree, Link{});
+    out.places.push_back(std::move(p));
+  }
+  Place& place = out.places[b.place];
+  for (int k = 0; k < a.degree; ++k) place.headings[(k + b.rotation) % a.degree] = a.headings[k];
+  place.odometer = a.odometer;
+  place.members.push_back(static_cast<int>(t));
+  out.place.push_back(b.place);
+  out.rotation.push_back(b.rotation);
+  if (left && a.entry >= 0 && out.places[left->place].links[left->corridor].to.place < 0) {
+    const CorridorEnd entry{b.place, (a.entry + b.rotation) % a.degree};
+    const double length = std::isfinite(a.length) ? a.length : 0.0;
+    const double turn = std::isfinite(a.turn) ? a.turn : 0.0;
+    out.places[left->place].links[left->corridor] = Link{entry, length, turn};
+    out.places[entry.place].links[entry.corridor] = Link{*left, length, -turn};
+  }
+  out.log_posterior = h.log_posterior + b.logFactor();
+  // splitmix64 over the decision: equal maps, equal hashes.
+  std::uint64_t x = h.hash ^ (static_cast<std::uint64_t>(b.place) * 64 + b.rotation + 1);
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  out.hash = x ^ (x >> 31);
+  return out;
+}
+
+}  // namespace mineloop::mapper

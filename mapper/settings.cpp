@@ -1,0 +1,56 @@
+#include "mapper/settings.hpp"
+
+#include <numbers>
+
+namespace mineloop::mapper {
+
+const std::vector<matcher::ParamDecl>& mapperParams() {
+  using T = matcher::ParamDecl::Type;
+  static const std::vector<matcher::ParamDecl> decls = {
+      {"max_hypotheses", T::kInt, "", 100, 1, 1e6,
+       "K: hypotheses kept after each arrival (the best K)"},
+      {"prune_ratio", T::kFloat, "", 1e-12, 0, 1,
+       "A hypothesis whose posterior is below this times the best's is dropped (0: none)"},
+      {"new_place_prior", T::kFloat, "", 0.3, 1e-6, 1 - 1e-6,
+       "Prior probability that an arrival is at a place not seen before"},
+      {"max_log_lr", T::kFloat, "", 13.8, 0.1, 700,
+       "A matcher pair's |log likelihood ratio| is clamped to this (13.8: 1e6)"},
+      {"length_sigma_min", T::kFloat, "m", 1.0, 1e-3, 1e3,
+       "Odometry error of a corridor's length: max(this, length_sigma_rel x length)"},
+      {"length_sigma_rel", T::kFloat, "", 0.05, 0, 1, "Relative odometry error of a length"},
+      {"length_range", T::kFloat, "m", 200, 1, 1e6,
+       "Corridor lengths are a priori uniform up to this (the density a new corridor gets)"},
+      {"turn_sigma_deg", T::kFloat, "deg", 15, 0.01, 180,
+       "Error of a corridor's odometry turn (arrival minus departure heading)"},
+      {"heading_sigma_deg", T::kFloat, "deg", 10, 0, 180,
+       "Odometry heading error of a place seen again right away (0: headings not used)"},
+      {"heading_drift_deg", T::kFloat, "deg", 3, 0, 180,
+       "Growth of that error per 100 m of odometry path since the place was last seen"},
+      {"departure_distance", T::kFloat, "m", 3.0, 0.1, 100,
+       "The departure heading from a stop is the direction to the odometry this far out"},
+  };
+  return decls;
+}
+
+MapperSettings mapperSettings(const matcher::ParamValues& v) {
+  const double deg = std::numbers::pi / 180.0;
+  MapperSettings s;
+  s.max_hypotheses = v.getInt("max_hypotheses");
+  s.prune_ratio = v.get("prune_ratio");
+  s.new_place_prior = v.get("new_place_prior");
+  s.max_log_lr = v.get("max_log_lr");
+  s.length_sigma_min = v.get("length_sigma_min");
+  s.length_sigma_rel = v.get("length_sigma_rel");
+  s.length_range = v.get("length_range");
+  s.turn_sigma = v.get("turn_sigma_deg") * deg;
+  s.heading_sigma = v.get("heading_sigma_deg") * deg;
+  s.heading_drift = v.get("heading_drift_deg") * deg;
+  s.departure_distance = v.get("departure_distance");
+  return s;
+}
+
+MapperSettings defaultMapperSettings() {
+  return mapperSettings(matcher::ParamValues(mapperParams()));
+}
+
+}  // namespace mineloop::mapper

@@ -1,0 +1,32 @@
+#pragma once
+/// The mapper's declared parameters (scenario keys mapper.NAME), next to its code, and the
+/// settings they imply.
+#include <vector>
+
+#include "matcher/params.hpp"
+
+namespace mineloop::mapper {
+
+/// What the declarations imply (mapperSettings); the defaults live in mapperParams() only.
+struct MapperSettings {
+  int max_hypotheses = 0;         ///< K: hypotheses kept after each arrival
+  double prune_ratio = 0;         ///< drop a hypothesis below this x the best's posterior
+  double new_place_prior = 0;     ///< prior probability that an arrival is a new place
+  double max_log_lr = 0;          ///< a pair's |log LR| is clamped to this
+  double length_sigma_min = 0;    ///< [m] odometry length error: max(min, rel x length)
+  double length_sigma_rel = 0;    ///< [1]
+  double length_range = 0;        ///< [m] corridor lengths a priori uniform in [0, range]
+  double turn_sigma = 0;          ///< [rad] error of a corridor's odometry turn
+  double heading_sigma = 0;       ///< [rad] heading error of a place re-observed; 0: off
+  double heading_drift = 0;       ///< [rad per 100 m] growth of it with the path between
+  double departure_distance = 0;  ///< [m] the departure heading is taken this far out
+};
+
+/// The declared parameters, in schema order.
+const std::vector<matcher::ParamDecl>& mapperParams();
+
+/// Settings from declared values (degrees in the declarations become radians here).
+MapperSettings mapperSettings(const matcher::ParamValues& values);
+MapperSettings defaultMapperSettings();  ///< every declared default
+
+}  // namespace mineloop::mapper

@@ -1,0 +1,792 @@
+// The multi-hypothesis topological mapper against its specification (mapper/README.md,
+// eq. 1-5): an exhaustive enumeration of every consistent map on small room-and-pillar
+// mines, the consistency rules, pruning, determinism, and the arrivals built from odometry.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <numbers>
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+#include "common/rng.hpp"
+#include "mapper/arrival.hpp"
+#include "mapper/evidence.hpp"
+#include "mapper/mapper.hpp"
+#include "mapper/settings.hpp"
+
+namespace mineloop::mapper {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+/// (-pi, pi], written here so the oracle does not lean on the library's wrapAngle.
+double wrap(double a) {
+  a = std::remainder(a, 2.0 * kPi);
+  return a <= -kPi ? a + 2.0 * kPi : a;
+}
+
+double logNormal(double x, double sigma) {
+  return -0.5 * (x / sigma) * (x / sigma) - std::log(sigma * std::sqrt(2.0 * kPi));
+}
+
+// ---------------------------------------------------------------------------------------
+// A room-and-pillar mine and a robot touring it.
+
+/// Junctions on the grid points xs x ys, a corridor between each pair of neighbours (the
+/// pillars are the cells). Unequal spacings give the corridors unequal lengths, so the
+/// odometry term tells corridors apart.
+struct Lattice {
+  std::vector<double> xs, ys;
+  int cols() const { return static_cast<int>(xs.size()); }
+  int id(int c, int r) const { return r * cols() + c; }
+  Eigen::Vector2d at(int j) const { return {xs[j % cols()], ys[j / cols()]}; }
+  /// Lattice direction of each corridor of j: 0 east, pi/2 north, pi west, -pi/2 south.
+  std::vector<double> directions(int j) const {
+    const int c = j % cols(), r = j / cols(), rows = static_cast<int>(ys.size());
+    std::vector<double> d;
+    if (c + 1 < cols()) d.push_back(0.0);
+    if (r + 1 < rows) d.push_back(kPi / 2);
+    if (c > 0) d.push_back(kPi);
+    if (r > 0) d.push_back(-kPi / 2);
+    return d;
+  }
+  /// The lattice direction from j to its neighbour k.
+  double toward(int j, int k) const {
+    const Eigen::Vector2d d = at(k) - at(j);
+    if (d.x() > 0) return 0.0;
+    if (d.x() < 0) return kPi;
+    return d.y() > 0 ? kPi / 2 : -kPi / 2;
+  }
+};
+
+struct Tour {
+  std::vector<Arrival> arrivals;
+  std::vector<int> junction;              ///< the truth of each arrival
+  std::vector<std::vector<double>> dirs;  ///< lattice direction of each sorted heading
+};
+
+int indexOf(const std::vector<double>& dirs, double dir) {
+  for (std::size_t k = 0; k < dirs.size(); ++k)
+    if (dirs[k] == dir) return static_cast<int>(k);
+  throw std::logic_error("no corridor in that direction");
+}
+
+/// What a robot driving `route` senses (it reached route[0] from `came_from`, unrecorded).
+Tour drive(const Lattice& m, int came_from, const std::vector<int>& route) {
+  Tour tour;
+  double odometer = 0.0;
+  for (std::size_t t = 0; t < route.size(); ++t) {
+    const int j = route[t], from = t == 0 ? came_from : route[t - 1];
+    const double td = static_cast<double>(t);
+    // The odometry frame's yaw error changes sign irregularly (not with the parity of t: a
+    // lattice is bipartite, so a junction is always revisited at the same parity), so a west
+    // corridor is sorted first at some visits and last at others: rotations are not all 0.
+    const double yaw = 0.04 * std::sin(2.3 * td + 0.5);
+    std::vector<std::pair<double, double>> corridors;  // (odometry heading, lattice direction)
+    for (const double d : m.directions(j))
+      corridors.push_back({wrap(d + yaw + 0.004 * std::cos(2.1 * td + 1.7 * d)), d});
+    std::sort(corridors.begin(), corridors.end());
+    Arrival a;
+    a.id = 100 + 7 * static_cast<int>(t);  // ids are not indices: evidence is keyed by id
+    a.degree = static_cast<int>(corridors.size());
+    std::vector<double> dirs;
+    for (const auto& [heading, dir] : corridors) a.headings.push_back(heading), dirs.push_back(dir);
+    a.entry = indexOf(dirs, m.toward(j, from));
+    if (t > 0) {
+      const Arrival& prev = tour.arrivals.back();
+      a.previous_exit = indexOf(tour.dirs.back(), m.toward(from, j));
+      a.length = (m.at(j) - m.at(from)).norm() * (1.0 + 0.01 * std::sin(2.7 * td));
+      a.turn =
+          wrap(a.headings[a.entry] + kPi - prev.headings[a.previous_exit] + 0.01 * std::cos(td));
+      odometer += a.length;
+    }
+    a.odometer = odometer;
+    tour.arrivals.push_back(a);
+    tour.junction.push_back(j);
+    tour.dirs.push_back(dirs);
+  }
+  return tour;
+}
+
+using Key = std::pair<std::vector<int>, std::vector<int>>;  ///< (place, rotation) per arrival
+
+/// The true map of the first n arrivals: places in order of first visit, and the rotation
+/// that puts each arrival's corridors onto its place's (numbered at the first visit).
+Key truthMap(const Tour& tour, std::size_t n) {
+  Key k;
+  std::map<int, std::size_t> first;  // junction -> its first arrival
+  for (std::size_t t = 0; t < n; ++t) {
+    const auto [it, fresh] = first.insert({tour.junction[t], t});
+    int place = 0;
+    for (std::size_t s = 0; s < it->second; ++s) place += first.at(tour.junction[s]) == s;
+    const std::vector<double>& mine = tour.dirs[t];
+    const std::vector<double>& theirs = tour.dirs[it->second];
+    k.first.push_back(place);
+    k.second.push_back(fresh ? 0 : indexOf(theirs, mine[0]));
+  }
+  return k;
+}
+
+std::vector<int> canonical(const std::vector<int>& place) {
+  std::map<int, int> label;
+  std::vector<int> out;
+  for (const int p : place)
+    out.push_back(label.insert({p, static_cast<int>(label.size())}).first->second);
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------
+// The matcher's evidence, recorded by the test itself.
+
+using LogLrs = std::map<std::pair<int, int>, double>;  ///< (current id, earlier id)
+
+/// Leaning the right way for most pairs, unscored (no evidence) for some and misleading for
+/// some, so that the truth is not trivially on top.
+LogLrs noisyEvidence(const Tour& tour, std::uint64_t seed) {
+  Rng rng(seed, "test.mapper.evidence");
+  LogLrs out;
+  for (std::size_t t = 1; t < tour.arrivals.size(); ++t)
+    for (std::size_t s = 0; s < t; ++s) {
+      const double u = rng.uniform(), size = rng.uniform(0.5, 4.0);
+      if (u < 0.2) continue;
+      const bool same = tour.junction[t] == tour.junction[s];
+      out[{tour.arrivals[t].id, tour.arrivals[s].id}] = (same == (u < 0.8) ? size : -size);
+    }
+  return out;
+}
+
+/// +-`size` by the truth: a perfect matcher.
+LogLrs perfectEvidence(const Tour& tour, double size) {
+  LogLrs out;
+  for (std::size_t t = 1; t < tour.arrivals.size(); ++t)
+    for (std::size_t s = 0; s < t; ++s)
+      out[{tour.arrivals[t].id, tour.arrivals[s].id}] =
+          tour.junction[t] == tour.junction[s] ? size : -size;
+  return out;
+}
+
+PairEvidence toEvidence(const LogLrs& lrs, double max_log_lr) {
+  PairEvidence e;
+  e.setMaxLogLr(max_log_lr);
+  for (const auto& [ij, v] : lrs) e.set(ij.first, ij.second, v);
+  return e;
+}
+
+// ---------------------------------------------------------------------------------------
+// The oracle: every map of every prefix, from mapper/README.md alone (no mapper code).
+
+/// maps[n]: each consistent map of the first n arrivals and its normalised log posterior.
+using Posteriors = std::vector<std::map<Key, double>>;
+
+class Oracle {
+ public:
+  Oracle(const std::vector<Arrival>& arrivals, const LogLrs& log_lr, const MapperSettings& s)
+      : arrivals_(arrivals), log_lr_(log_lr), s_(s), maps_(arrivals.size() + 1) {}
+
+  Posteriors run() {
+    grow(State{});
+    for (std::map<Key, double>& maps : maps_) {
+      double best = -1e300, sum = 0.0;
+      for (const auto& [key, lw] : maps) best = std::max(best, lw);
+      for (const auto& [key, lw] : maps) sum += std::exp(lw - best);
+      for (auto& [key, lw] : maps) lw -= best + std::log(sum);
+    }
+    return maps_;
+  }
+
+ private:
+  struct End {
+    int place = -1, corridor = -1;
+    auto operator<=>(const End&) const = default;
+  };
+  struct Corridor {
+    End to;
+    double length = 0.0, turn = 0.0;  // as driven from the end that holds it
+  };
+  struct State {
+    std::vector<int> place, rotation, degree;  // degree: per place
+    std::map<End, Corridor> links;
+    double log_weight = 0.0;  // the product of the factors so far
+  };
+
+  /// Depth first: a prefix that contradicts the map has no consistent extension either.
+  void grow(const State& s) {
+    const std::size_t t = s.place.size();
+    maps_[t][{s.place, s.rotation}] = s.log_weight;
+    if (t == arrivals_.size()) return;
+    const int places = static_cast<int>(s.degree.size()), d = arrivals_[t].degree;
+    for (int p = 0; p <= places; ++p) {
+      if (p < places && s.degree[p] != d) continue;  // a degree mismatch never merges
+      for (int r = 0; r < (p < places ? d : 1); ++r) {
+        State next = s;
+        const std::optional<double> f = factor(s, p, r, next.links);
+        if (!f) continue;
+        next.place.push_back(p);
+        next.rotation.push_back(r);
+        if (p == places) next.degree.push_back(d);
+        next.log_weight += *f;
+        grow(next);
+      }
+    }
+  }
+
+  /// Log factor of arrival t = s.place.size() at (p, r), its corridor recorded in `links`;
+  /// nullopt when the map contradicts it (eq. 2).
+  std::optional<double> factor(const State& s, int p, int r, std::map<End, Corridor>& links) const {
+    const std::size_t t = s.place.size();
+    const Arrival& a = arrivals_[t];
+    const bool fresh = p == static_cast<int>(s.degree.size());
+    const End entry{p, (a.entry + r) % a.degree};
+    std::optional<Corridor> again;  // the corridor, when driven before
+    if (t > 0 && a.previous_exit >= 0) {
+      const End left{s.place[t - 1],
+                     (a.previous_exit + s.rotation[t - 1]) % arrivals_[t - 1].degree};
+      const auto known = links.find(left);
+      if (known != links.end()) {
+        if (fresh || known->second.to != entry) return std::nullopt;
+        again = known->second;
+      } else {
+        if (links.count(entry) || entry == left) return std::nullopt;
+        links[left] = {entry, a.length, a.turn};
+        links[entry] = {left, a.length, -a.turn};
+      }
+    }
+    const int m =
+        a.degree * static_cast<int>(std::count(s.degree.begin(), s.degree.end(), a.degree));
+    if (fresh) return m > 0 ? std::log(s_.new_place_prior) : 0.0;  // eq. 1
+    double f = std::log((1.0 - s_.new_place_prior) / m) + matcher(s, p);
+    if (again) f += odometry(*again, a);
+    if (s_.heading_sigma > 0.0) f += heading(s, p, r);
+    return f;
+  }
+
+  /// Eq. 4: the mean of the clamped log LRs against the place's earlier arrivals.
+  double matcher(const State& s, int p) const {
+    const std::size_t t = s.place.size();
+    double sum = 0.0;
+    int n = 0;
+    for (std::size_t q = 0; q < t; ++q) {
+      if (s.place[q] != p) continue;
+      const auto it = log_lr_.find({arrivals_[t].id, arrivals_[q].id});
+      const double v = it == log_lr_.end() ? 0.0 : it->second;
+      sum += std::clamp(v, -s_.max_log_lr, s_.max_log_lr);
+      ++n;
+    }
+    return sum / n;
+  }
+
+  /// Eq. 3: a corridor driven again, against the uniform density of a new one.
+  double odometry(const Corridor& c, const Arrival& a) const {
+    const double sigma = std::max(s_.length_sigma_min, s_.length_sigma_rel * c.length);
+    return logNormal(a.length - c.length, sigma) + logNormal(wrap(a.turn - c.turn), s_.turn_sigma) +
+           std::log(s_.length_range) + std::log(2.0 * kPi);
+  }
+
+  /// Eq. 5: the root mean square heading difference to the place's latest arrival.
+  double heading(const State& s, int p, int r) const {
+    const std::size_t t = s.place.size();
+    std::size_t latest = 0;
+    for (std::size_t q = 0; q < t; ++q)
+      if (s.place[q] == p) latest = q;
+    const Arrival& a = arrivals_[t];
+    const Arrival& l = arrivals_[latest];
+    std::vector<double> place_heading(a.degree);
+    for (int k = 0; k < a.degree; ++k)
+      place_heading[(k + s.rotation[latest]) % a.degree] = l.headings[k];
+    double squares = 0.0;
+    for (int k = 0; k < a.degree; ++k) {
+      const double diff = wrap(a.headings[k] - place_heading[(k + r) % a.degree]);
+      squares += diff * diff;
+    }
+    const double sigma = s_.heading_sigma + s_.heading_drift * (a.odometer - l.odometer) / 100.0;
+    return logNormal(std::sqrt(squares / a.degree), sigma) + std::log(2.0 * kPi);
+  }
+
+  const std::vector<Arrival>& arrivals_;
+  const LogLrs& log_lr_;
+  MapperSettings s_;
+  Posteriors maps_;
+};
+
+// ---------------------------------------------------------------------------------------
+// The two mines and their tours: loops around pillars, junctions seen again from other
+// corridors, and corridors driven again (both ways).
+
+/// 1 x 2 pillars: junctions A B C (south row) and D E F (north row); degrees 2 and 3.
+Tour onePillarPairTour() {
+  const Lattice m{{0.0, 32.0, 70.0}, {0.0, 45.0}};
+  enum { A, B, C, D, E, F };
+  // A B E D A closes the west loop; B again along A-B; C F E closes the east loop, E seen
+  // again from the east; B again along B-E, driven the other way.
+  return drive(m, D, {A, B, E, D, A, B, C, F, E, B, A, D, E, F, C, B});
+}
+
+/// 2 x 2 pillars: a 3 x 3 lattice with a degree-4 junction in the middle.
+Tour twoByTwoTour() {
+  const Lattice m{{0.0, 35.0, 65.0}, {0.0, 40.0, 85.0}};
+  auto j = [&](int c, int r) { return m.id(c, r); };
+  return drive(m, j(0, 1),
+               {j(0, 0), j(1, 0), j(1, 1), j(0, 1), j(0, 0), j(1, 0), j(2, 0), j(2, 1), j(1, 1),
+                j(1, 2), j(0, 2), j(0, 1), j(1, 1), j(1, 0)});
+}
+
+/// The 1 x 2 tour with every third corridor left by unsensed: far fewer edges constrain the
+/// maps, so there are thousands of them (13 arrivals keep the enumeration short).
+Tour sparseExitTour() {
+  Tour tour = onePillarPairTour();
+  tour.arrivals.resize(13);
+  for (std::size_t t = 2; t < tour.arrivals.size(); t += 3) tour.arrivals[t].previous_exit = -1;
+  return tour;
+}
+
+MapperSettings exhaustive(MapperSettings s) {
+  s.max_hypotheses = 1000000;
+  s.prune_ratio = 0.0;
+  return s;
+}
+
+/// After every arrival: the live hypotheses are exactly the consistent maps, with the
+/// oracle's posteriors.
+void expectMatchesOracle(const Tour& tour, const LogLrs& lrs, const MapperSettings& settings) {
+  const Posteriors oracle = Oracle(tour.arrivals, lrs, settings).run();
+  const PairEvidence evidence = toEvidence(lrs, settings.max_log_lr);
+  Mapper mapper(settings, evidence);
+  double least_certain = 1.0;  // the lowest posterior of the best map over the arrivals
+  for (std::size_t t = 0; t < tour.arrivals.size(); ++t) {
+    mapper.add(tour.arrivals[t]);
+    const std::map<Key, double>& want = oracle[t + 1];
+    const std::vector<Hypothesis>& hs = mapper.hypotheses();
+    ASSERT_EQ(hs.size(), want.size()) << "arrival " << t;
+    std::set<Key> seen;
+    for (const Hypothesis& h : hs) {
+      const Key key{h.place, h.rotation};
+      ASSERT_TRUE(seen.insert(key).second) << "arrival " << t << ": a map held twice";
+      const auto it = want.find(key);
+      ASSERT_NE(it, want.end()) << "arrival " << t << ": an inconsistent map is live";
+      EXPECT_NEAR(std::exp(h.log_posterior), std::exp(it->second), 1e-9) << "arrival " << t;
+      if (it->second > -100.0) {  // the small factors too, where they are representable
+        EXPECT_NEAR(h.log_posterior, it->second, 1e-8) << "arrival " << t;
+      }
+    }
+    const auto truth = want.find(truthMap(tour, t + 1));
+    ASSERT_NE(truth, want.end()) << "arrival " << t << ": the true map is inconsistent";
+    double best = -1e300;
+    for (const auto& [key, lp] : want) best = std::max(best, lp);
+    least_certain = std::min(least_certain, std::exp(best));
+  }
+  // Somewhere the posterior is spread over several maps, or the comparison would be of a
+  // near-certain map and negligible ones only.
+  EXPECT_LT(least_certain, 0.99);
+}
+
+TEST(MapperOracle, OnePillarPairExactPosteriorWithHeadings) {
+  const Tour tour = onePillarPairTour();
+  expectMatchesOracle(tour, noisyEvidence(tour, 11), exhaustive(defaultMapperSettings()));
+}
+
+TEST(MapperOracle, OnePillarPairExactPosteriorWithoutHeadings) {
+  const Tour tour = onePillarPairTour();
+  MapperSettings s = exhaustive(defaultMapperSettings());
+  s.heading_sigma = 0.0;
+  expectMatchesOracle(tour, noisyEvidence(tour, 12), s);
+}
+
+TEST(MapperOracle, TwoByTwoExactPosteriorWithHeadings) {
+  const Tour tour = twoByTwoTour();
+  expectMatchesOracle(tour, noisyEvidence(tour, 21), exhaustive(defaultMapperSettings()));
+}
+
+TEST(MapperOracle, TwoByTwoExactPosteriorWithoutHeadings) {
+  const Tour tour = twoByTwoTour();
+  MapperSettings s = exhaustive(defaultMapperSettings());
+  s.heading_sigma = 0.0;
+  expectMatchesOracle(tour, noisyEvidence(tour, 22), s);
+}
+
+TEST(MapperOracle, TwoByTwoExactPosteriorWithAnUnknownExit) {
+  // A sensing gap: the corridor left by is unknown at arrival 5, so no edge is recorded and
+  // arrival 5 is no longer forced along the known corridor.
+  Tour tour = twoByTwoTour();
+  tour.arrivals[5].previous_exit = -1;
+  expectMatchesOracle(tour, noisyEvidence(tour, 23), exhaustive(defaultMapperSettings()));
+}
+
+TEST(MapperOracle, OnePillarPairExactPosteriorWithManyUnknownExits) {
+  const Tour tour = sparseExitTour();
+  MapperSettings s = exhaustive(defaultMapperSettings());
+  s.heading_sigma = 0.0;
+  expectMatchesOracle(tour, noisyEvidence(tour, 13), s);
+}
+
+TEST(MapperOracle, ToursRevisitJunctionsWithOtherRotations) {
+  // The tours are only a test of the rotations if some revisit's corridors are sorted from
+  // a different corridor than the first visit's.
+  for (const Tour& tour : {onePillarPairTour(), twoByTwoTour()}) {
+    const Key truth = truthMap(tour, tour.arrivals.size());
+    EXPECT_NE(std::count(truth.second.begin(), truth.second.end(), 0),
+              static_cast<long>(truth.second.size()));
+    EXPECT_LT(*std::max_element(truth.first.begin(), truth.first.end()) + 1,
+              static_cast<int>(truth.first.size()));
+  }
+}
+
+TEST(MapperOracle, HypothesesBestFirstAndNormalised) {
+  // Without headings and with few edges, rotations of one place tie exactly: the smaller
+  // (place, rotation) sequence must come first.
+  const Tour tour = sparseExitTour();
+  MapperSettings s = exhaustive(defaultMapperSettings());
+  s.heading_sigma = 0.0;
+  const PairEvidence evidence = toEvidence(noisyEvidence(tour, 13), s.max_log_lr);
+  Mapper mapper(s, evidence);
+  int ties = 0;
+  for (const Arrival& a : tour.arrivals) {
+    mapper.add(a);
+    const std::vector<Hypothesis>& hs = mapper.hypotheses();
+    double sum = 0.0;
+    for (std::size_t i = 0; i < hs.size(); ++i) {
+      sum += std::exp(hs[i].log_posterior);
+      if (i == 0) continue;
+      const Hypothesis &before = hs[i - 1], &h = hs[i];
+      EXPECT_GE(before.log_posterior, h.log_posterior);
+      if (before.log_posterior == h.log_posterior) {
+        ++ties;
+        EXPECT_LT(Key(before.place, before.rotation), Key(h.place, h.rotation));
+      }
+    }
+    EXPECT_NEAR(sum, 1.0, 1e-12);
+  }
+  EXPECT_GT(ties, 0);
+}
+
+// ---------------------------------------------------------------------------------------
+// The rules, one at a time, on hand-made arrivals.
+
+Arrival arrival(int id, std::vector<double> headings, int entry, int previous_exit = -1,
+                double length = 20.0, double turn = 0.0, double odometer = 0.0) {
+  Arrival a;
+  a.id = id;
+  a.degree = static_cast<int>(headings.size());
+  a.headings = std::move(headings);
+  a.entry = entry;
+  a.previous_exit = previous_exit;
+  a.length = length;
+  a.turn = turn;
+  a.odometer = odometer;
+  return a;
+}
+
+std::set<Key> liveMaps(const Mapper& m) {
+  std::set<Key> out;
+  for (const Hypothesis& h : m.hypotheses()) out.insert({h.place, h.rotation});
+  return out;
+}
+
+TEST(MapperRules, AKnownCorridorForcesPlaceAndCorridor) {
+  // Arrival 1 leaves arrival 0 by corridor 2; arrival 2 drives straight back along it, so
+  // the end left by is known to lead to place 0's corridor 2 in every hypothesis. The
+  // matcher says the opposite as loudly as it can: it has no say against an edge.
+  PairEvidence evidence;
+  evidence.set(3, 2, 13.0);
+  evidence.set(3, 1, -13.0);
+  MapperSettings s = exhaustive(defaultMapperSettings());
+  s.heading_sigma = 0.0;
+  Mapper m(s, evidence);
+  m.add(arrival(1, {-1.5, 0.0, 1.6}, 0));
+  m.add(arrival(2, {-1.6, 0.05, 1.55}, 1, 2, 20.0, 0.1, 20.0));
+  // Rotation 1 would make arrival 1 enter by the corridor it just left by (E == X).
+  EXPECT_EQ(liveMaps(m), (std::set<Key>{{{0, 1}, {0, 0}}, {{0, 0}, {0, 0}}, {{0, 0}, {0, 2}}}));
+  const StepReport rep = m.add(arrival(3, {-1.55, 0.02, 1.58}, 0, 1, 20.4, -0.1, 40.4));
+  // Place 0 with (entry 0 + r) mod 3 == 2 only: no new place, no other place or corridor.
+  EXPECT_EQ(
+      liveMaps(m),
+      (std::set<Key>{{{0, 1, 0}, {0, 0, 2}}, {{0, 0, 0}, {0, 0, 2}}, {{0, 0, 0}, {0, 2, 2}}}));
+  EXPECT_FALSE(rep.edge_dropped);
+  EXPECT_EQ(rep.branches, 3);
+  // Of each parent's M + 1 options (new place included) all but one are contradictions.
+  EXPECT_EQ(rep.contradictions, (6 + 1 - 1) + 2 * (3 + 1 - 1));
+}
+
+TEST(MapperRules, AContradictionEverywhereDropsTheEdge) {
+  // As above, but the junction driven back to is sensed with 4 corridors: the known
+  // corridor leads to a place of degree 3 in every hypothesis, and a new place is not
+  // allowed at its end. The corridor left by is forgotten for this arrival instead.
+  const PairEvidence evidence;
+  MapperSettings s = exhaustive(defaultMapperSettings());
+  s.heading_sigma = 0.0;
+  Mapper m(s, evidence);
+  m.add(arrival(1, {-1.5, 0.0, 1.6}, 0));
+  m.add(arrival(2, {-1.6, 0.05, 1.55}, 1, 2, 20.0, 0.1, 20.0));
+  std::map<Key, double> before;
+  for (const Hypothesis& h : m.hypotheses()) before[{h.place, h.rotation}] = h.log_posterior;
+  const StepReport rep = m.add(arrival(3, {-3.0, -1.5, 0.0, 1.6}, 0, 1, 20.4, -0.1, 40.4));
+  EXPECT_TRUE(rep.edge_dropped);
+  EXPECT_EQ(m.arrivals().back().previous_exit, -1);
+  // Each parent gets the only option left, a new place (factor 1: no place of degree 4).
+  ASSERT_EQ(m.hypotheses().size(), before.size());
+  for (const Hypothesis& h : m.hypotheses()) {
+    const int places = *std::max_element(h.place.begin(), h.place.end() - 1) + 1;
+    EXPECT_EQ(h.place.back(), places);
+    const Key parent{{h.place.begin(), h.place.end() - 1},
+                     {h.rotation.begin(), h.rotation.end() - 1}};
+    ASSERT_TRUE(before.count(parent));
+    EXPECT_NEAR(h.log_posterior, before.at(parent), 1e-12);
+  }
+}
+
+TEST(MapperRules, ADegreeMismatchNeverMerges) {
+  const std::vector<Arrival> arrivals = {
+      arrival(1, {-2.0, 0.1, 2.2}, 0), arrival(2, {-3.0, -1.4, 0.2, 1.7}, 1),
+      arrival(3, {-2.1, 0.0, 2.1}, 2), arrival(4, {-2.9, -1.3, 0.1, 1.6}, 3)};
+  PairEvidence evidence;
+  for (int i = 2; i <= 4; ++i)
+    for (int j = 1; j < i; ++j) evidence.set(i, j, 13.8);  // "the same place", every pair
+  MapperSettings s = exhaustive(defaultMapperSettings());
+  s.heading_sigma = 0.0;
+  Mapper m(s, evidence);
+  for (const Arrival& a : arrivals) m.add(a);
+  // Per degree: the second arrival is new or one of d rotations: 4 x 5 maps.
+  EXPECT_EQ(m.hypotheses().size(), 20u);
+  for (const Hypothesis& h : m.hypotheses())
+    for (std::size_t t = 0; t < arrivals.size(); ++t)
+      for (std::size_t u = 0; u < t; ++u)
+        if (h.place[t] == h.place[u]) {
+          EXPECT_EQ(arrivals[t].degree, arrivals[u].degree) << t << " and " << u;
+        }
+}
+
+TEST(MapperRules, APerfectMatcherPutsTheTruthOnTop) {
+  const Tour tour = twoByTwoTour();
+  MapperSettings s = defaultMapperSettings();
+  s.max_log_lr = 30.0;
+  const PairEvidence evidence = toEvidence(perfectEvidence(tour, 30.0), 30.0);
+  Mapper m(s, evidence);
+  for (std::size_t t = 0; t < tour.arrivals.size(); ++t) {
+    m.add(tour.arrivals[t]);
+    const Hypothesis& top = m.hypotheses().front();
+    const Key truth = truthMap(tour, t + 1);
+    EXPECT_EQ(canonical(top.place), truth.first) << "arrival " << t;
+    EXPECT_EQ(top.rotation, truth.second) << "arrival " << t;
+    EXPECT_GT(std::exp(top.log_posterior), 1.0 - 1e-6) << "arrival " << t;
+  }
+}
+
+TEST(MapperRules, NoEvidenceGivesThePriorAlone) {
+  // No edges (no corridor left by is known), no headings, no matcher: only eq. 1 remains.
+  // Its options at each arrival sum to one (pi_new + M (1 - pi_new) / M), so the product of
+  // a map's factors is already its posterior.
+  const std::vector<Arrival> arrivals = {
+      arrival(1, {-2.0, 0.1, 2.2}, 0), arrival(2, {-2.1, 0.0, 2.1}, 1), arrival(3, {-1.5, 0.0}, 0),
+      arrival(4, {-2.0, 0.2, 2.0}, 2), arrival(5, {-1.6, 0.1}, 1)};
+  const PairEvidence evidence;
+  MapperSettings s = exhaustive(defaultMapperSettings());
+  s.heading_sigma = 0.0;
+  Mapper m(s, evidence);
+  for (const Arrival& a : arrivals) m.add(a);
+  // Degree 3: 1 x (1 + 3) partial maps, then new (1) or a rotation of either place (6) after
+  // a split, or new (1) or a rotation (3) after a merge: 7 + 3 x 4 = 19. Degree 2: 1 + 2.
+  EXPECT_EQ(m.hypotheses().size(), 19u * 3u);
+  const double pi = s.new_place_prior, q = 1.0 - pi;
+  const std::map<Key, double> want = {
+      {{{0, 1, 2, 3, 4}, {0, 0, 0, 0, 0}}, pi * pi * pi},  // M = 3, 6, 2 at arrivals 1, 3, 4
+      {{{0, 0, 1, 0, 1}, {0, 1, 0, 2, 1}}, (q / 3) * (q / 3) * (q / 2)},
+      {{{0, 1, 2, 0, 2}, {0, 0, 0, 1, 0}}, pi * (q / 6) * (q / 2)},
+      {{{0, 1, 2, 1, 3}, {0, 0, 0, 2, 0}}, pi * (q / 6) * pi}};
+  for (const auto& [key, p] : want) {
+    const auto it = std::find_if(
+        m.hypotheses().begin(), m.hypotheses().end(),
+        [&](const Hypothesis& h) { return h.place == key.first && h.rotation == key.second; });
+    ASSERT_NE(it, m.hypotheses().end());
+    EXPECT_NEAR(std::exp(it->log_posterior), p, 1e-12);
+  }
+}
+
+TEST(MapperRules, EvidenceIsClampedToTheSettingsMaxLogLr) {
+  // The README's eq. 4 clamps each log LR to +-max_log_lr of the settings; this evidence
+  // was built without a clamp of its own.
+  PairEvidence evidence;
+  evidence.set(2, 1, 50.0);
+  MapperSettings s = exhaustive(defaultMapperSettings());
+  s.heading_sigma = 0.0;
+  Mapper m(s, evidence);
+  m.add(arrival(1, {-2.0, 0.1, 2.2}, 0));
+  m.add(arrival(2, {-2.1, 0.0, 2.1}, 1));
+  const double pi = s.new_place_prior;
+  const double p_new = pi / (pi + 3.0 * (1.0 - pi) / 3.0 * std::exp(s.max_log_lr));
+  for (const Hypothesis& h : m.hypotheses())
+    if (h.place == std::vector<int>{0, 1}) {
+      EXPECT_NEAR(h.log_posterior, std::log(p_new), 1e-9);
+    }
+}
+
+/// Runs `pruned` and an exhaustive twin side by side; at the first arrival where pruning
+/// bites (before it the two are identical), the survivors are the twin's best, renormalised.
+void expectPrunedToBest(const MapperSettings& settings, bool by_ratio) {
+  const Tour tour = sparseExitTour();
+  const PairEvidence evidence = toEvidence(noisyEvidence(tour, 13), settings.max_log_lr);
+  Mapper pruned(settings, evidence), full(exhaustive(settings), evidence);
+  bool bitten = false;
+  for (const Arrival& a : tour.arrivals) {
+    const StepReport rep = pruned.add(a);
+    full.add(a);
+    const std::vector<Hypothesis>& hs = pruned.hypotheses();
+    EXPECT_EQ(rep.live, static_cast<int>(hs.size()));
+    EXPECT_LE(static_cast<int>(hs.size()), settings.max_hypotheses);
+    double sum = 0.0;
+    for (const Hypothesis& h : hs) {
+      sum += std::exp(h.log_posterior);
+      EXPECT_GE(h.log_posterior, hs.front().log_posterior + std::log(settings.prune_ratio) - 1e-12);
+    }
+    EXPECT_NEAR(sum, 1.0, 1e-12);
+    if (bitten || hs.size() == full.hypotheses().size()) continue;
+    bitten = true;
+    EXPECT_GT(by_ratio ? rep.pruned_ratio : rep.pruned_count, 0);
+    double kept = 0.0;  // the twin's mass on the survivors
+    for (std::size_t i = 0; i < hs.size(); ++i)
+      kept += std::exp(full.hypotheses()[i].log_posterior);
+    for (std::size_t i = 0; i < hs.size(); ++i) {
+      const Hypothesis& f = full.hypotheses()[i];
+      EXPECT_EQ(hs[i].place, f.place);
+      EXPECT_EQ(hs[i].rotation, f.rotation);
+      EXPECT_NEAR(hs[i].log_posterior, f.log_posterior - std::log(kept), 1e-10);
+    }
+    if (by_ratio) {  // the best one dropped was below the ratio
+      const double floor = full.hypotheses().front().log_posterior + std::log(settings.prune_ratio);
+      EXPECT_LT(full.hypotheses()[hs.size()].log_posterior, floor);
+    }
+  }
+  EXPECT_TRUE(bitten);
+}
+
+TEST(MapperRules, PruningKeepsAtMostKTheBest) {
+  MapperSettings s = defaultMapperSettings();
+  s.prune_ratio = 0.0;
+  s.max_hypotheses = 4;
+  expectPrunedToBest(s, false);
+}
+
+TEST(MapperRules, PruningDropsBelowTheRatioOfTheBest) {
+  MapperSettings s = exhaustive(defaultMapperSettings());
+  s.prune_ratio = 1e-2;
+  expectPrunedToBest(s, true);
+}
+
+TEST(MapperRules, SameInputSameHypotheses) {
+  const Tour tour = sparseExitTour();
+  const LogLrs lrs = noisyEvidence(tour, 31);
+  const MapperSettings s = defaultMapperSettings();
+  const PairEvidence e1 = toEvidence(lrs, s.max_log_lr), e2 = toEvidence(lrs, s.max_log_lr);
+  Mapper a(s, e1), b(s, e2);
+  for (const Arrival& x : tour.arrivals) {
+    a.add(x);
+    b.add(x);
+    ASSERT_EQ(a.hypotheses().size(), b.hypotheses().size());
+    for (std::size_t i = 0; i < a.hypotheses().size(); ++i) {
+      const Hypothesis &ha = a.hypotheses()[i], &hb = b.hypotheses()[i];
+      EXPECT_EQ(ha.place, hb.place);
+      EXPECT_EQ(ha.rotation, hb.rotation);
+      EXPECT_EQ(ha.hash, hb.hash);
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(ha.log_posterior),
+                std::bit_cast<std::uint64_t>(hb.log_posterior));
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// Arrivals from the sensed stops and the odometry.
+
+/// The robot approaches stop 0 from the south, drives east 10 m and north 6 m to stop 1,
+/// then west 6 m to stop 2, at 1 m/s, sampled every 0.5 s (the corner is a sample).
+std::vector<OdometrySample> lShapedOdometry() {
+  std::vector<OdometrySample> odo;
+  auto add = [&](double t, double x, double y, double yaw) {
+    odo.push_back({t, Eigen::Vector3d(x, y, yaw)});
+  };
+  for (int i = -10; i < 0; ++i) add(0.5 * i, 0.0, 0.5 * i, kPi / 2);
+  for (int i = 0; i <= 20; ++i) add(0.5 * i, 0.5 * i, 0.0, 0.0);
+  for (int i = 1; i <= 12; ++i) add(10.0 + 0.5 * i, 10.0, 0.5 * i, kPi / 2);
+  for (int i = 1; i <= 12; ++i) add(16.0 + 0.5 * i, 10.0 - 0.5 * i, 6.0, kPi);
+  return odo;
+}
+
+SensedStop stop(int id, double time, Eigen::Vector3d odom, Eigen::Vector2d node,
+                std::vector<double> odom_headings, double arrival_heading) {
+  SensedStop s;
+  s.id = id;
+  s.degree = static_cast<int>(odom_headings.size());
+  s.time = time;
+  s.odom_local = odom;
+  s.node_local = node;
+  for (const double h : odom_headings) s.headings_local.push_back(h - odom.z());  // stop frame
+  s.arrival_heading = arrival_heading;
+  return s;
+}
+
+/// Stop 0: a T (north, east, south) at the origin; stop 1: a T (east, west, south) at
+/// (10, 6) with its node 0.8 m off the robot; stop 2: a corner (east, south) at (4, 6).
+std::vector<SensedStop> lShapedStops() {
+  return {stop(5, 0.0, {0.0, 0.0, 0.3}, {0.0, 0.0}, {kPi / 2, 0.0, -kPi / 2}, kPi / 2),
+          stop(9, 16.0, {10.0, 6.0, -2.0}, {0.8, 0.0}, {0.02, kPi - 0.05, -kPi / 2}, kPi / 2),
+          stop(12, 22.0, {4.0, 6.0, 0.0}, {0.0, 0.0}, {0.01, -kPi / 2 + 0.01}, kPi)};
+}
+
+void expectHeadings(const Arrival& a, const std::vector<double>& want) {
+  ASSERT_EQ(a.headings.size(), want.size());
+  for (std::size_t k = 0; k < want.size(); ++k) EXPECT_NEAR(a.headings[k], want[k], 1e-12) << k;
+}
+
+TEST(MapperArrivals, AnLShapedDriveBetweenStops) {
+  const std::vector<Arrival> as = arrivalsFromOdometry(lShapedStops(), lShapedOdometry(), 3.0);
+  ASSERT_EQ(as.size(), 3u);
+  // Headings in the odometry frame, counter-clockwise from -pi.
+  expectHeadings(as[0], {-kPi / 2, 0.0, kPi / 2});
+  expectHeadings(as[1], {-kPi / 2, 0.02, kPi - 0.05});
+  expectHeadings(as[2], {-kPi / 2 + 0.01, 0.01});
+  EXPECT_EQ(as[0].id, 5);
+  EXPECT_EQ(as[0].degree, 3);
+  EXPECT_EQ(as[0].entry, 0);  // arrived moving north: along the south corridor
+  EXPECT_EQ(as[0].previous_exit, -1);
+  EXPECT_DOUBLE_EQ(as[0].odometer, 0.0);
+  // Stop 0 -> 1: left east (3 m out the path is due east), arrived moving north.
+  EXPECT_EQ(as[1].entry, 0);
+  EXPECT_EQ(as[1].previous_exit, 1);
+  EXPECT_NEAR(as[1].length, 16.0, 1e-6);  // 10 + 6; the approach to stop 0 does not count
+  EXPECT_NEAR(as[1].turn, kPi / 2, 1e-12);
+  EXPECT_NEAR(as[1].odometer, 16.0, 1e-6);
+  // Stop 1 -> 2: departure measured from stop 1's node, to the first sample 3 m from it.
+  const Eigen::Vector2d node(10.0 + 0.8 * std::cos(-2.0), 6.0 + 0.8 * std::sin(-2.0));
+  ASSERT_LT((Eigen::Vector2d(7.0, 6.0) - node).norm(), 3.0);
+  ASSERT_GE((Eigen::Vector2d(6.5, 6.0) - node).norm(), 3.0);
+  const double departure = std::atan2(6.0 - node.y(), 6.5 - node.x());
+  EXPECT_EQ(as[2].entry, 1);          // arrived moving west: along the east corridor
+  EXPECT_EQ(as[2].previous_exit, 2);  // stop 1's west corridor
+  EXPECT_NEAR(as[2].length, 6.0, 1e-6);
+  EXPECT_NEAR(as[2].turn, wrap(kPi - departure), 1e-12);
+  EXPECT_NEAR(as[2].odometer, 22.0, 1e-6);
+}
+
+TEST(MapperArrivals, NoSampleFarEnoughLeavesTheExitUnknown) {
+  const std::vector<Arrival> as = arrivalsFromOdometry(lShapedStops(), lShapedOdometry(), 50.0);
+  ASSERT_EQ(as.size(), 3u);
+  EXPECT_EQ(as[1].previous_exit, -1);
+  EXPECT_TRUE(std::isnan(as[1].turn));
+  EXPECT_NEAR(as[1].length, 16.0, 1e-6);  // the path is still measured
+}
+
+TEST(MapperArrivals, BadStopsThrow) {
+  std::vector<SensedStop> late = lShapedStops();
+  late[2].time = 15.0;
+  EXPECT_THROW(arrivalsFromOdometry(late, lShapedOdometry(), 3.0), std::invalid_argument);
+  std::vector<SensedStop> miscounted = lShapedStops();
+  miscounted[1].degree = 4;
+  EXPECT_THROW(arrivalsFromOdometry(miscounted, lShapedOdometry(), 3.0), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace mineloop::mapper
