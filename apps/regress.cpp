@@ -32,6 +32,17 @@ results::RunRecord runRecord(const nlohmann::json& summary, const std::string& w
           add(name + "/" + protocol, protocols[protocol],
               where + ": matchers." + name + "." + protocol);
   if (r.protocols.empty()) throw InputError(where + ": no held_out or in_sample funnel");
+  if (summary.contains("matchers") && summary["matchers"].is_object())
+    for (const auto& [name, protocols] : summary["matchers"].items()) {
+      if (!protocols.contains(kHeldOut) || !protocols[kHeldOut].contains("localization")) continue;
+      const nlohmann::json& l = protocols[kHeldOut]["localization"];
+      const std::string at = where + ": matchers." + name + ".held_out.localization";
+      const nlohmann::json& top = jsonField(l, "truth_on_top", at);
+      if (!top.is_boolean()) throw InputError(at + ": \"truth_on_top\" is not true/false");
+      r.maps[name] = {top.get<bool>(), static_cast<int>(jsonNumber(l, "false_merges", at)),
+                      static_cast<int>(jsonNumber(l, "missed_merges", at)),
+                      static_cast<int>(jsonNumber(l, "closures_settled", at))};
+    }
   return r;
 }
 
@@ -54,6 +65,12 @@ nlohmann::json referenceJson(const nlohmann::json& summary, const std::string& w
       for (const char* protocol : {kHeldOut, kInSample})
         if (protocols.contains(protocol))
           ref["matchers"][name][protocol] = funnels(protocols[protocol]);
+  // The mapper's figures the check reads (runRecord), per matcher.
+  for (const auto& [name, m] : runRecord(summary, where).maps)
+    ref["matchers"][name][kHeldOut]["localization"] = {{"truth_on_top", m.truth_on_top},
+                                                       {"false_merges", m.false_merges},
+                                                       {"missed_merges", m.missed_merges},
+                                                       {"closures_settled", m.closures_settled}};
   return ref;
 }
 

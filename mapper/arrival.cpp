@@ -27,6 +27,44 @@ Eigen::Vector2d nodeInOdom(const SensedStop& s) {
                                                   si * s.node_local.x() + c * s.node_local.y());
 }
 
+/// The odometry between two stops.
+struct Leg {
+  double path = 0.0;      ///< [m] all of it
+  double corridor = 0.0;  ///< [m] from the last way out of the previous node's circle, plus
+                          ///< its radius: the corridor without the manoeuvres at the junction
+  double departure = std::numeric_limits<double>::quiet_NaN();  ///< [rad] direction of that way out
+};
+
+/// `k` is the odometry cursor, left at the first sample after `to`.
+Leg driveBetween(const SensedStop& from, const SensedStop& to,
+                 const std::vector<OdometrySample>& odometry, std::size_t& k, double radius) {
+  const Eigen::Vector2d node = nodeInOdom(from);
+  while (k < odometry.size() && odometry[k].t < from.time) ++k;
+  Leg leg;
+  double since_exit = 0.0;
+  Eigen::Vector2d last = from.odom_local.head<2>();
+  const auto step = [&](const Eigen::Vector2d& xy) {
+    const double d = (xy - last).norm();
+    leg.path += d;
+    last = xy;
+    // The last crossing of the circle outwards: a robot that backs and turns at the junction
+    // (a three-point turn, a recovery) may leave the circle more than once.
+    if ((xy - node).norm() < radius) {
+      leg.departure = std::numeric_limits<double>::quiet_NaN();
+      since_exit = 0.0;
+    } else if (std::isnan(leg.departure)) {
+      leg.departure = std::atan2(xy.y() - node.y(), xy.x() - node.x());
+      since_exit = 0.0;
+    } else {
+      since_exit += d;
+    }
+  };
+  for (; k < odometry.size() && odometry[k].t <= to.time; ++k) step(odometry[k].pose.head<2>());
+  step(to.odom_local.head<2>());
+  leg.corridor = std::isnan(leg.departure) ? leg.path : radius + since_exit;
+  return leg;
+}
+
 }  // namespace
 
 double wrapAngle(double a) {
@@ -65,25 +103,12 @@ std::vector<Arrival> arrivalsFromOdometry(std::vector<SensedStop> stops,
     a.headings = sorted;
     a.entry = nearest(a.headings, s.arrival_heading + std::numbers::pi);
     if (n > 0) {
-      // The path since the previous stop, and the heading of departure from its node.
-      const SensedStop& p = stops[n - 1];
-      const Eigen::Vector2d node = nodeInOdom(p);
-      while (k < odometry.size() && odometry[k].t < p.time) ++k;
-      double length = 0.0, departure = std::numeric_limits<double>::quiet_NaN();
-      Eigen::Vector2d last = p.odom_local.head<2>();
-      for (; k < odometry.size() && odometry[k].t <= s.time; ++k) {
-        const Eigen::Vector2d xy = odometry[k].pose.head<2>();
-        length += (xy - last).norm();
-        last = xy;
-        if (std::isnan(departure) && (xy - node).norm() >= departure_distance)
-          departure = std::atan2(xy.y() - node.y(), xy.x() - node.x());
-      }
-      length += (s.odom_local.head<2>() - last).norm();
-      odometer += length;
-      a.length = length;
-      if (!std::isnan(departure)) {
-        a.previous_exit = nearest(out.back().headings, departure);
-        a.turn = wrapAngle(s.arrival_heading - departure);
+      const Leg leg = driveBetween(stops[n - 1], s, odometry, k, departure_distance);
+      odometer += leg.path;
+      a.length = leg.corridor;
+      if (!std::isnan(leg.departure)) {
+        a.previous_exit = nearest(out.back().headings, leg.departure);
+        a.turn = wrapAngle(s.arrival_heading - leg.departure);
       }
     }
     a.odometer = odometer;

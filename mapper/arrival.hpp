@@ -19,7 +19,7 @@ struct Arrival {
   /// Index into the previous arrival's `headings` of the corridor left by; -1 for the first
   /// arrival or when unknown (no edge is then recorded).
   int previous_exit = -1;
-  double length = std::numeric_limits<double>::quiet_NaN();  ///< [m] odometry path since it
+  double length = std::numeric_limits<double>::quiet_NaN();  ///< [m] of the corridor driven
   double turn = std::numeric_limits<double>::quiet_NaN();    ///< [rad] arrival heading minus
                                                              ///< departure heading, wrapped
   double odometer = 0.0;  ///< [m] odometry path length from the start to this arrival
@@ -44,8 +44,11 @@ struct OdometrySample {
 
 /// The arrivals in time order. Entry: the corridor whose heading is nearest the reverse of the
 /// arrival heading. Departure from a stop: the direction from its node to the first odometry
-/// sample at least `departure_distance` [m] from it after the stop; the exit corridor is the
-/// nearest heading to it. Length: the odometry path between the two stops; turn: arrival
+/// sample at least `departure_distance` [m] from it after the last sample inside that circle
+/// (the final way out, after any turning manoeuvre); the exit corridor is the nearest heading.
+/// Length: `departure_distance` plus the odometry path from that way out to the stop (the
+/// corridor without the manoeuvres at the junction; the whole path counts in `odometer`);
+/// turn: arrival
 /// heading minus departure heading, wrapped to (-pi, pi]. std::invalid_argument when the
 /// stops are not in time order or a degree does not match its headings.
 std::vector<Arrival> arrivalsFromOdometry(std::vector<SensedStop> stops,

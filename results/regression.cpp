@@ -13,6 +13,32 @@ std::string num(double v, int digits) {
   return buf;
 }
 
+template <typename Add>
+void compareMaps(const RunRecord& reference, const RunRecord& current,
+                 const RegressionTolerance& tol, const Add& add) {
+  for (const auto& [name, ref] : reference.maps) {
+    const auto it = current.maps.find(name);
+    if (it == current.maps.end()) {
+      add({name + " localization", "present", "missing", "present", false});
+      continue;
+    }
+    const MapRecord& cur = it->second;
+    const auto yes = [](bool b) { return std::string(b ? "yes" : "no"); };
+    add({name + " localization: true map on top", yes(ref.truth_on_top), yes(cur.truth_on_top),
+         ref.truth_on_top ? "yes" : "any", !ref.truth_on_top || cur.truth_on_top});
+    const auto most = [&](const char* what, int r, int c) {
+      add({name + " localization: " + what, std::to_string(r), std::to_string(c),
+           "<= " + std::to_string(r + tol.merge_rise), c <= r + tol.merge_rise});
+    };
+    most("false merges", ref.false_merges, cur.false_merges);
+    most("missed merges", ref.missed_merges, cur.missed_merges);
+    add({name + " localization: closures settled", std::to_string(ref.closures_settled),
+         std::to_string(cur.closures_settled),
+         ">= " + std::to_string(ref.closures_settled - tol.settled_drop),
+         cur.closures_settled >= ref.closures_settled - tol.settled_drop});
+  }
+}
+
 }  // namespace
 
 std::string RegressionReport::table() const {
@@ -70,6 +96,7 @@ RegressionReport compareRuns(const RunRecord& reference, const RunRecord& curren
            cur->incorrect <= ref.incorrect + rise});
     }
   }
+  compareMaps(reference, current, tol, add);
   return r;
 }
 

@@ -10,11 +10,18 @@
 namespace mineloop::results {
 
 
+/// The mapper fed by one matcher (summary.json's matchers.NAME.held_out.localization).
+struct MapRecord {
+  bool truth_on_top = false;
+  int false_merges = 0, missed_merges = 0, closures_settled = 0;
+};
+
 /// What a run is judged on (from its summary.json).
 struct RunRecord {
   int observations = 0, correct_pairs = 0;
   double degree_accuracy = 0.0;
   std::map<std::string, std::vector<FunnelRow>> protocols;  ///< "held_out", "in_sample"
+  std::map<std::string, MapRecord> maps;                    ///< by matcher
 };
 
 struct RegressionTolerance {
@@ -22,6 +29,8 @@ struct RegressionTolerance {
   int fp_rise = 2;                     ///< incorrect pairs may rise by this many ...
   double fp_rise_fraction = 0.10;      ///< ... or this fraction of the reference, if larger
   double degree_accuracy_drop = 0.02;  ///< largest allowed drop of the detection's accuracy
+  int merge_rise = 2;     ///< the best map's false or missed merges may rise by this many pairs
+  int settled_drop = 2;   ///< loop closures settled may drop by this many
 };
 
 struct RegressionLine {
@@ -38,7 +47,8 @@ struct RegressionReport {
 };
 
 /// Every stage of every protocol of `reference` against `current` (a protocol missing from
-/// `current` fails). The observation and correct-pair counts must be equal: otherwise the
+/// `current` fails), and the mapper of every matcher the reference has one for (the true map
+/// on top must stay there; merges and settled closures within the tolerance). The observation and correct-pair counts must be equal: otherwise the
 /// funnels do not count the same pairs.
 RegressionReport compareRuns(const RunRecord& reference, const RunRecord& current,
                              const RegressionTolerance& tolerance = {});

@@ -766,9 +766,29 @@ TEST(MapperArrivals, AnLShapedDriveBetweenStops) {
   const double departure = std::atan2(6.0 - node.y(), 6.5 - node.x());
   EXPECT_EQ(as[2].entry, 1);          // arrived moving west: along the east corridor
   EXPECT_EQ(as[2].previous_exit, 2);  // stop 1's west corridor
-  EXPECT_NEAR(as[2].length, 6.0, 1e-6);
+  // The corridor: the circle's 3 m plus the path from the way out (6.5, 6) to the stop (4, 6);
+  // the path inside the circle is the junction's.
+  EXPECT_NEAR(as[2].length, 3.0 + 2.5, 1e-6);
   EXPECT_NEAR(as[2].turn, wrap(kPi - departure), 1e-12);
   EXPECT_NEAR(as[2].odometer, 22.0, 1e-6);
+}
+
+TEST(MapperArrivals, AThreePointTurnAtTheJunctionIsNotTheWayOut) {
+  // From stop 0 at the origin the robot first drives 4 m north (out of the 3 m circle), backs
+  // to the node, then leaves east for 12 m to stop 1.
+  std::vector<OdometrySample> odo;
+  double t = 0.0;
+  for (int i = 0; i <= 8; ++i) odo.push_back({t += 0.5, Eigen::Vector3d(0.0, 0.5 * i, kPi / 2)});
+  for (int i = 7; i >= 0; --i) odo.push_back({t += 0.5, Eigen::Vector3d(0.0, 0.5 * i, kPi / 2)});
+  for (int i = 1; i <= 24; ++i) odo.push_back({t += 0.5, Eigen::Vector3d(0.5 * i, 0.0, 0.0)});
+  const std::vector<SensedStop> stops = {
+      stop(1, 0.0, {0.0, 0.0, 0.0}, {0.0, 0.0}, {kPi / 2, 0.0, -kPi / 2}, 0.0),
+      stop(2, t, {12.0, 0.0, 0.0}, {0.0, 0.0}, {kPi, kPi / 2}, 0.0)};
+  const std::vector<Arrival> as = arrivalsFromOdometry(stops, odo, 3.0);
+  EXPECT_EQ(as[1].previous_exit, 1);  // east (headings -pi/2, 0, pi/2), not north
+  EXPECT_NEAR(as[1].turn, 0.0, 1e-12);
+  EXPECT_NEAR(as[1].length, 12.0, 1e-6);    // 3 + 9: the corridor
+  EXPECT_NEAR(as[1].odometer, 20.0, 1e-6);  // 4 + 4 + 12: everything driven
 }
 
 TEST(MapperArrivals, NoSampleFarEnoughLeavesTheExitUnknown) {

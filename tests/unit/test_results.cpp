@@ -172,4 +172,25 @@ TEST(Regression, DifferentCountsAndMissingProtocolsFail) {
   EXPECT_FALSE(compareRuns(ref, worse).passed);
 }
 
+TEST(Regression, TheMapperMustKeepTheTrueMapOnTopAndItsMergesWithinTheTolerance) {
+  RunRecord ref = record(45, 54);
+  ref.maps["paper"] = {true, 1, 3, 10};
+  EXPECT_TRUE(compareRuns(ref, ref).passed);
+  RunRecord cur = ref;
+  cur.maps["paper"] = {true, 3, 5, 8};  // +2, +2, -2: inside
+  EXPECT_TRUE(compareRuns(ref, cur).passed) << compareRuns(ref, cur).table();
+  cur.maps["paper"] = {false, 1, 3, 10};
+  EXPECT_FALSE(compareRuns(ref, cur).passed);
+  cur.maps["paper"] = {true, 4, 3, 10};
+  EXPECT_FALSE(compareRuns(ref, cur).passed);
+  cur.maps["paper"] = {true, 1, 3, 7};
+  EXPECT_FALSE(compareRuns(ref, cur).passed);
+  cur.maps.clear();
+  EXPECT_FALSE(compareRuns(ref, cur).passed);  // the reference had a mapper, the run none
+  // A reference whose true map was not on top does not ask for it.
+  ref.maps["paper"].truth_on_top = false;
+  cur.maps["paper"] = {true, 0, 0, 12};
+  EXPECT_TRUE(compareRuns(ref, cur).passed);
+}
+
 }  // namespace
