@@ -147,6 +147,34 @@ Localization localizeDataset(const Dataset& ds, const std::vector<mapper::Odomet
   return out;
 }
 
+namespace {
+
+/// The held-out pairs (with their stages) and calibration of a run's matcher `name`.
+void readMatcherPairs(const std::filesystem::path& run_dir, const nlohmann::json& summary,
+                      const std::string& name, const Dataset& ds,
+                      std::vector<matcher::PairScore>& pairs, matcher::Calibration& calibration) {
+  const std::string file = (run_dir / "summary.json").string();
+  const std::string where = file + ": matchers." + name + ".held_out";
+  const nlohmann::json& matchers = jsonField(summary, "matchers", file);
+  if (!matchers.contains(name))
+    throw InputError(file + ": the run graded no matcher \"" + name + "\"");
+  const nlohmann::json& entry = jsonField(matchers[name], "held_out", where);
+  const std::filesystem::path model_path = run_dir / jsonString(entry, "model", where);
+  const nlohmann::json model = parseJson(readFile(model_path), model_path.string());
+  const std::unique_ptr<matcher::Matcher> m = matcher::matcherFromModel(model, model_path.string());
+  calibration = m->calibration();
+  if (calibration.degrees.empty())
+    throw InputError(model_path.string() + ": no calibration in the model (train it again)");
+  std::vector<int> ids;
+  for (const matcher::NodeRecord& n : ds.nodes) ids.push_back(n.id);
+  const std::filesystem::path scores_path = run_dir / jsonString(entry, "scores_file", where);
+  const std::filesystem::path pairs_path = run_dir / jsonString(entry, "pairs_file", where);
+  pairs = results::parseScoresCsv(readFile(scores_path), scores_path.string(), ids).pairs;
+  readPairStages(readFile(pairs_path), pairs_path.string(), m->stages(), pairs);
+}
+
+}  // namespace
+
 LocalizeCommand runLocalizeCommand(const std::filesystem::path& run_dir, const std::string& name,
                                    const std::vector<std::string>& overrides) {
   for (const std::string& o : overrides)
@@ -156,27 +184,12 @@ LocalizeCommand runLocalizeCommand(const std::filesystem::path& run_dir, const s
   const nlohmann::json summary = parseJson(readFile(summary_path), summary_path.string());
   LocalizeCommand out;
   out.matcher = name.empty() ? jsonString(summary, "matcher", summary_path.string()) : name;
-  const std::string where = summary_path.string() + ": matchers." + out.matcher + ".held_out";
-  const nlohmann::json& matchers = jsonField(summary, "matchers", summary_path.string());
-  if (!matchers.contains(out.matcher))
-    throw InputError(summary_path.string() + ": the run graded no matcher \"" + out.matcher + "\"");
-  const nlohmann::json& entry = jsonField(matchers[out.matcher], "held_out", where);
-  const std::filesystem::path model_path = run_dir / jsonString(entry, "model", where);
-  const nlohmann::json model = parseJson(readFile(model_path), model_path.string());
-  const std::unique_ptr<matcher::Matcher> m = matcher::matcherFromModel(model, model_path.string());
-  const matcher::Calibration calibration = m->calibration();
-  if (calibration.degrees.empty())
-    throw InputError(model_path.string() + ": no calibration in the model (train it again)");
   const Scenario sc = parseScenario(readFile(run_dir / "scenario.resolved.yaml"),
                                     (run_dir / "scenario.resolved.yaml").string(), overrides);
   const Dataset ds = loadDataset(run_dir, true);
-  std::vector<int> ids;
-  for (const matcher::NodeRecord& n : ds.nodes) ids.push_back(n.id);
-  const std::filesystem::path scores_path = run_dir / jsonString(entry, "scores_file", where);
-  const std::filesystem::path pairs_path = run_dir / jsonString(entry, "pairs_file", where);
-  std::vector<matcher::PairScore> pairs =
-      results::parseScoresCsv(readFile(scores_path), scores_path.string(), ids).pairs;
-  readPairStages(readFile(pairs_path), pairs_path.string(), m->stages(), pairs);
+  std::vector<matcher::PairScore> pairs;
+  matcher::Calibration calibration;
+  if (out.matcher != kNoMatcher) readMatcherPairs(run_dir, summary, out.matcher, ds, pairs, calibration);
   const std::filesystem::path traj = run_dir / "dataset" / "trajectory.csv";
   out.result = localizeDataset(ds, parseOdometryCsv(readFile(traj), traj.string()), pairs,
                                calibration, mapper::mapperSettings(sc.mapper));

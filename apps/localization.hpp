@@ -46,8 +46,13 @@ Localization localizeDataset(const Dataset& dataset,
                              const matcher::Calibration& calibration,
                              const mapper::MapperSettings& settings);
 
+/// The matcher name of `localize` that feeds the mapper no pairs at all: odometry, corridors
+/// and the prior alone (what a matcher adds is measured against it).
+inline constexpr const char* kNoMatcher = "none";
+
 /// `mineloop localize RUN_DIR [--matcher NAME] [--set mapper.KEY=VALUE]`: the held-out model,
-/// pairs and scores of a finished run's matcher (the run's first when `name` is empty).
+/// pairs and scores of a finished run's matcher (the run's first when `name` is empty;
+/// kNoMatcher: no pairs).
 struct LocalizeCommand {
   std::string matcher;
   Localization result;

@@ -411,7 +411,9 @@ int main(int argc, char** argv) {
       "Run the multi-hypothesis topological mapper on a finished run with one matcher's "
       "held-out pairs, graded against the true map");
   cmd_localize->add_option("run_dir", loc_dir, "Output directory of `mineloop run`")->required();
-  cmd_localize->add_option("--matcher", loc_matcher, "A matcher the run graded (default: its first)");
+  cmd_localize->add_option("--matcher", loc_matcher,
+                           "A matcher the run graded (default: its first); none: no matcher, "
+                           "odometry and the prior alone");
   cmd_localize
       ->add_option("--set", loc_overrides, "Mapper setting: --set mapper.key=value (repeatable)")
       ->allow_extra_args(false);

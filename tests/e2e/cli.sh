@@ -180,6 +180,10 @@ check "K = 1 keeps one hypothesis" python3 -c "
 import csv, sys
 rows = list(csv.DictReader(open('$work/loc-k1/localization.csv')))
 assert rows and all(r['live_hypotheses'] == '1' for r in rows)"
+check "localize without a matcher" expect_exit 0 "" localize "$work/r1" --matcher none -o "$work/loc-none"
+check "localize without a matcher: no evidence" python3 -c "
+import json
+assert json.load(open('$work/loc-none/mapper_input.json'))['evidence'] == []"
 check "localize: unknown mapper key" expect_exit 2 "$work/bad-loc1" localize "$work/r1" --set mapper.max_hypothesis=5 -o "$work/bad-loc1"
 check "localize: out of range" expect_exit 2 "$work/bad-loc2" localize "$work/r1" --set mapper.max_hypotheses=0 -o "$work/bad-loc2"
 check "localize: not a mapper key" expect_exit 2 "$work/bad-loc3" localize "$work/r1" --set mine.cols=3 -o "$work/bad-loc3"
