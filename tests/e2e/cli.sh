@@ -162,6 +162,8 @@ for m in scancontext gicp fpfh_ransac radius_only; do
   check "localize $m" expect_exit 0 "" localize "$work/r1" --matcher $m -o "$work/loc-$m"
   check "localize reproduces run: $m" cmp "$work/r1/matchers/$m/localization.csv" "$work/loc-$m/localization.csv"
 done
+check "localization in the report" grep -q "figures/localization_map_radius_only.png" "$work/r1/report.md"
+check "localization figure" test -s "$work/r1/figures/localization.png"
 check "localize the first matcher" expect_exit 0 "" localize "$work/r1" -o "$work/loc-paper"
 check "localize reproduces run: paper" cmp "$work/r1/localization.csv" "$work/loc-paper/localization.csv"
 check "localization in the summary" python3 - "$work/r1/summary.json" "$all_matchers" <<'PY'
