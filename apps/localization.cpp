@@ -1,6 +1,5 @@
 #include "apps/localization.hpp"
 
-#include <cstdlib>
 #include <map>
 #include <sstream>
 #include <unordered_map>
@@ -18,27 +17,11 @@
 namespace mineloop::app {
 namespace {
 
-std::vector<std::string> splitCsv(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ',')) out.push_back(cell);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
-
 std::size_t column(const std::vector<std::string>& header, const std::string& name,
                    const std::string& source) {
   for (std::size_t k = 0; k < header.size(); ++k)
     if (header[k] == name) return k;
   throw InputError(source + ": line 1: no column \"" + name + "\"");
-}
-
-double number(const std::string& text, const std::string& where) {
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0') throw InputError(where + ": \"" + text + "\" is not a number");
-  return v;
 }
 
 }  // namespace
@@ -48,20 +31,20 @@ std::vector<mapper::OdometrySample> parseOdometryCsv(const std::string& text,
   std::istringstream in(text);
   std::string line;
   if (!std::getline(in, line)) throw InputError(source + ": empty");
-  const std::vector<std::string> header = splitCsv(line);
+  const std::vector<std::string> header = results::splitCsv(line);
   const std::size_t ct = column(header, "t", source), cx = column(header, "odom_x", source),
                     cy = column(header, "odom_y", source), cw = column(header, "odom_yaw", source);
   std::vector<mapper::OdometrySample> out;
   for (int row = 2; std::getline(in, line); ++row) {
     if (line.empty()) continue;
-    const std::vector<std::string> cells = splitCsv(line);
+    const std::vector<std::string> cells = results::splitCsv(line);
     const std::string where = source + ": line " + std::to_string(row);
     if (cells.size() != header.size())
       throw InputError(where + ": " + std::to_string(cells.size()) + " fields, the header has " +
                        std::to_string(header.size()));
     mapper::OdometrySample s;
-    s.t = number(cells[ct], where);
-    s.pose = {number(cells[cx], where), number(cells[cy], where), number(cells[cw], where)};
+    s.t = results::numberField(cells[ct], where);
+    s.pose = {results::numberField(cells[cx], where), results::numberField(cells[cy], where), results::numberField(cells[cw], where)};
     if (!out.empty() && s.t < out.back().t) throw InputError(where + ": time goes backwards");
     out.push_back(s);
   }
@@ -74,7 +57,7 @@ void readPairStages(const std::string& text, const std::string& source,
   std::istringstream in(text);
   std::string line;
   if (!std::getline(in, line)) throw InputError(source + ": empty");
-  const std::vector<std::string> header = splitCsv(line);
+  const std::vector<std::string> header = results::splitCsv(line);
   const std::size_t ci = column(header, "i", source), cj = column(header, "j", source),
                     cs = column(header, "stage", source);
   std::map<std::string, int> index;
@@ -83,13 +66,13 @@ void readPairStages(const std::string& text, const std::string& source,
   std::map<std::pair<int, int>, int> stage_of;
   for (int row = 2; std::getline(in, line); ++row) {
     if (line.empty()) continue;
-    const std::vector<std::string> cells = splitCsv(line);
+    const std::vector<std::string> cells = results::splitCsv(line);
     const std::string where = source + ": line " + std::to_string(row);
     if (cells.size() <= std::max({ci, cj, cs})) throw InputError(where + ": too few fields");
     const auto st = index.find(cells[cs]);
     if (st == index.end()) throw InputError(where + ": unknown stage \"" + cells[cs] + "\"");
-    stage_of[{static_cast<int>(number(cells[ci], where)),
-              static_cast<int>(number(cells[cj], where))}] = st->second;
+    stage_of[{static_cast<int>(results::numberField(cells[ci], where)),
+              static_cast<int>(results::numberField(cells[cj], where))}] = st->second;
   }
   for (matcher::PairScore& p : pairs) {
     const auto it = stage_of.find({p.i, p.j});

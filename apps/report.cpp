@@ -43,11 +43,7 @@ std::vector<std::vector<std::string>> csvRows(const std::string& text, const std
   std::vector<std::vector<std::string>> rows;
   while (std::getline(in, line)) {
     if (line.empty()) continue;
-    std::vector<std::string> f;
-    std::string field;
-    std::istringstream ls(line);
-    while (std::getline(ls, field, ',')) f.push_back(field);
-    if (!line.empty() && line.back() == ',') f.emplace_back();
+    std::vector<std::string> f = results::splitCsv(line);
     if (f.size() != columns)
       throw InputError(where + ": line " + std::to_string(rows.size() + 2) + " has " +
                        std::to_string(f.size()) + " fields, not " + std::to_string(columns));

@@ -21,6 +21,17 @@ std::string exact(double v) {
   return std::string(buf, r.ptr);
 }
 
+
+int idField(const std::string& s, const std::string& where) {
+  int v = 0;
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size())
+    throw InputError(where + ": \"" + s + "\" is not an observation id");
+  return v;
+}
+
+}  // namespace
+
 std::vector<std::string> splitCsv(const std::string& line) {
   std::vector<std::string> f;
   std::string field;
@@ -38,16 +49,6 @@ double numberField(const std::string& s, const std::string& where, bool allow_mi
     throw InputError(where + ": \"" + s + "\" is not a number");
   return v;
 }
-
-int idField(const std::string& s, const std::string& where) {
-  int v = 0;
-  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size())
-    throw InputError(where + ": \"" + s + "\" is not an observation id");
-  return v;
-}
-
-}  // namespace
 
 const std::vector<std::string>& transformColumns() {
   static const std::vector<std::string> c = {"x", "y", "z", "roll", "pitch", "yaw"};

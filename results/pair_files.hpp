@@ -11,6 +11,12 @@
 
 namespace mineloop::results {
 
+/// The fields of one CSV line (no quoting; a trailing comma gives a last empty field).
+std::vector<std::string> splitCsv(const std::string& line);
+
+/// A finite number (or -inf when `allow_minus_inf`); InputError "`where`: "s" is not a number".
+double numberField(const std::string& s, const std::string& where, bool allow_minus_inf = false);
+
 /// The transform's columns, after a file's other columns.
 const std::vector<std::string>& transformColumns();
 
