@@ -12,6 +12,7 @@ add_library(mineloop_app
   matching.cpp
   localization.cpp # the mapper over a data set, graded against the true map
   experiment.cpp   # `mineloop run`: surveys, then every matcher under both protocols
+  resources.cpp    # wall time and peak memory of a stage
   report.cpp
   regress.cpp
   sweep.cpp

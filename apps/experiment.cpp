@@ -1,10 +1,12 @@
 #include "apps/experiment.hpp"
 
 #include <chrono>
+#include <optional>
 
 #include "apps/commands.hpp"
 #include "apps/format.hpp"
 #include "apps/localization.hpp"
+#include "apps/resources.hpp"
 #include "apps/survey_files.hpp"
 #include "common/error.hpp"
 #include "common/rng.hpp"
@@ -26,6 +28,8 @@ Dataset surveyTrainingMine(const Scenario& scenario, std::uint64_t seed, const s
                            const robot::SurveyProgress& progress, OutputSet& out) {
   Scenario sc = scenario;
   sc.seed = seed;
+  if (sc.matcher.training_rows > 0) sc.mine.rows = sc.matcher.training_rows;
+  if (sc.matcher.training_cols > 0) sc.mine.cols = sc.matcher.training_cols;
   const worldgen::Mine mine = generateForScenario(sc);
   OutputSet files;
   runSurveyStage(sc, mine, files, progress);
@@ -86,16 +90,19 @@ void localizeMatchers(const Scenario& scenario, RunAll& run, const Dataset& test
 
 Surveys runSurveys(const Scenario& scenario, const ProgressFactory& progress) {
   Surveys s;
-  auto t0 = std::chrono::steady_clock::now();
+  std::optional<StageMeter> meter(std::in_place);
   GenerateResult g = runGenerate(scenario);
   s.files = std::move(g.files);
   s.summary = std::move(g.summary);
-  s.timing["generation"] = secondsSince(t0);
+  s.timing["generation"] = meter->seconds();
+  s.peak_mb["generation"] = meter->peakMb();
+  meter.emplace();
   const SurveyStage test = runSurveyStage(scenario, g.mine, s.files, progress("survey"));
   s.summary.update(test.summary);
   s.timing["survey"] = test.wall_time;
   s.test = datasetFromFiles(s.files, "dataset/", "dataset");
-  t0 = std::chrono::steady_clock::now();
+  s.peak_mb["survey"] = meter->peakMb();
+  meter.emplace();
   const std::vector<std::uint64_t> seeds =
       trainingSeeds(scenario.seed, scenario.matcher.training_mines);
   for (std::size_t k = 0; k < seeds.size(); ++k)
@@ -103,7 +110,8 @@ Surveys runSurveys(const Scenario& scenario, const ProgressFactory& progress) {
         scenario, seeds[k], "mine_" + std::to_string(k + 1),
         progress("survey training " + std::to_string(k + 1) + "/" + std::to_string(seeds.size())),
         s.files));
-  s.timing["training_surveys"] = secondsSince(t0);
+  s.timing["training_surveys"] = meter->seconds();
+  s.peak_mb["training_surveys"] = meter->peakMb();
   return s;
 }
 
@@ -121,8 +129,9 @@ std::vector<MatcherResult> gradeMatchers(const Scenario& scenario, const Surveys
     if (!training.empty())
       r.protocols.push_back(
           runProtocol(kind, params, kHeldOut, training, surveys.test, prefix, ""));
-    r.protocols.push_back(runProtocol(kind, params, kInSample, {&surveys.test}, surveys.test,
-                                      prefix, training.empty() ? "" : "_in_sample"));
+    if (scenario.matcher.in_sample)
+      r.protocols.push_back(runProtocol(kind, params, kInSample, {&surveys.test}, surveys.test,
+                                        prefix, training.empty() ? "" : "_in_sample"));
     out.push_back(std::move(r));
   }
   return out;
@@ -142,8 +151,11 @@ RunAll runAllCommand(const Scenario& scenario, const std::vector<std::string>& n
   RunAll run;
   run.files = std::move(surveys.files);
   run.summary = std::move(surveys.summary);
-  nlohmann::json timing = surveys.timing;
+  nlohmann::json timing = surveys.timing, peak = surveys.peak_mb;
+  std::optional<StageMeter> meter(std::in_place);
   run.matchers = gradeMatchers(scenario, surveys, matchers);
+  timing["matching"] = meter->seconds();
+  peak["matching"] = meter->peakMb();
   const Dataset& test = surveys.test;
   run.summary["observations"] = test.nodes.size();
   run.summary["pairs"] = test.nodes.size() * (test.nodes.size() - (test.nodes.empty() ? 0 : 1));
@@ -173,7 +185,11 @@ RunAll runAllCommand(const Scenario& scenario, const std::vector<std::string>& n
       per_degree.emplace_back(p.protocol, entry["per_degree"]);
     }
   }
+  meter.emplace();
   localizeMatchers(scenario, run, test, timing);
+  timing["localization_total"] = meter->seconds();
+  peak["localization"] = meter->peakMb();
+  timing["peak_rss_mb"] = peak;  // not reproducible either: with the wall times
   run.summary["timing_s"] = timing;
   if (matchers.front() == "paper")
     run.files.add("table1.md",

@@ -30,6 +30,7 @@ struct Surveys {
   Dataset test;
   std::vector<Dataset> training;
   nlohmann::json timing;  ///< [s] generation, survey, training_surveys
+  nlohmann::json peak_mb;  ///< [MB] each of those stages' peak resident memory
 };
 Surveys runSurveys(const Scenario& scenario, const ProgressFactory& progress);
 

@@ -5,13 +5,15 @@
 
 #include <chrono>
 #include <cstdint>
+#include <optional>
 #include <sstream>
 
 #include "apps/experiment.hpp"
 #include "apps/format.hpp"
 #include "apps/matching.hpp"
-#include "matcher/paper_model.hpp"
 #include "apps/output.hpp"
+#include "matcher/paper_matcher.hpp"
+#include "matcher/paper_model.hpp"
 #include "common/error.hpp"
 
 namespace mineloop::app {
@@ -281,10 +283,11 @@ void writeObservations(const Writer& w, hid_t parent, const Dataset& ds) {
   }
 }
 
-std::vector<std::string> stageNames() {
+/// The paper's stages as its matcher lists them, then "accepted".
+std::vector<std::string> stageNames(bool retrieval) {
   std::vector<std::string> names;
-  for (int s = 0; s <= static_cast<int>(matcher::Stage::kAccepted); ++s)
-    names.push_back(matcher::toString(static_cast<matcher::Stage>(s)));
+  for (const matcher::Stage s : matcher::paperStages(retrieval)) names.push_back(matcher::toString(s));
+  names.push_back(matcher::toString(matcher::Stage::kAccepted));
   return names;
 }
 
@@ -296,7 +299,7 @@ std::vector<std::string> statusNames() {
 }
 
 void writePairs(const Writer& w, hid_t parent, const Dataset& ds,
-                const std::vector<matcher::PairResult>& results) {
+                const std::vector<matcher::PairResult>& results, bool retrieval) {
   const std::size_t n = ds.nodes.size();
   const std::size_t p = n > 0 ? n * (n - 1) : 0;
   if (results.size() != p) throw std::logic_error("export: pair results do not match the nodes");
@@ -317,7 +320,7 @@ void writePairs(const Writer& w, hid_t parent, const Dataset& ds,
       pj.push_back(static_cast<std::int32_t>(j));
       truth.push_back(ds.truth.correct[i][j] ? 1 : 0);
       T_truth.push_back(truthTransform(ds.truth, i, j));
-      stage.push_back(static_cast<std::int8_t>(r.stage));
+      stage.push_back(static_cast<std::int8_t>(matcher::paperStageIndex(r.stage, retrieval)));
       // The TrICP status of every alignment that ran (the 2D one from the mse2d stage on, the
       // 3D one from the classifier on), failed ones included; -1: not run.
       status2d.push_back(r.stage >= matcher::Stage::kMse2d ? static_cast<std::int8_t>(r.status2d)
@@ -341,7 +344,7 @@ void writePairs(const Writer& w, hid_t parent, const Dataset& ds,
   w.array(g.get(), "stage", stage, {p});
   {
     Handle s(w.check(H5Dopen2(g.get(), "stage", H5P_DEFAULT), "dataset stage"), H5Dclose);
-    w.attribute(s.get(), "names", stageNames());
+    w.attribute(s.get(), "names", stageNames(retrieval));
   }
   w.array(g.get(), "has2d", has2d, {p});
   w.array(g.get(), "has3d", has3d, {p});
@@ -408,7 +411,7 @@ std::string exportImage(const std::vector<ExportedSet>& sets, const ExportModel&
       w.attribute(g.get(), "provenance", ds.provenance.dump());
       w.attribute(g.get(), "observations", static_cast<std::int64_t>(ds.nodes.size()));
       writeObservations(w, g.get(), ds);
-      writePairs(w, g.get(), ds, *sets[k].pairs);
+      writePairs(w, g.get(), ds, *sets[k].pairs, sets[k].retrieval);
     }
   }
   // H5Fget_file_image does not flush the metadata cache first (1.10.8): flushed here.
@@ -484,12 +487,18 @@ void runExportCommand(const std::vector<std::string>& paths, const std::string& 
   }
   auto t1 = std::chrono::steady_clock::now();
   std::vector<std::vector<matcher::PairResult>> runs;
-  for (const Dataset& d : sets)
+  const bool retrieval = model.config.retrieval.k > 0;
+  for (const Dataset& d : sets) {
+    std::optional<matcher::RetrievalSet> kept;
+    if (retrieval) kept = matcher::retrieveNodes(d.nodes, model.config.retrieval);
     runs.push_back(matcher::matchAll(matcher::prepareNodes(d.nodes, model.config.prepare),
-                                     model.model, model.config.match));
+                                     model.model, model.config.match, nullptr,
+                                     kept ? &*kept : nullptr));
+  }
   const double match_seconds = secondsSince(t1);
   std::vector<ExportedSet> exported;
-  for (std::size_t k = 0; k < sets.size(); ++k) exported.push_back({&sets[k], &runs[k]});
+  for (std::size_t k = 0; k < sets.size(); ++k)
+    exported.push_back({&sets[k], &runs[k], retrieval});
   t1 = std::chrono::steady_clock::now();
   writeExportFile(out_file, exported, info);
   const double write_seconds = secondsSince(t1);

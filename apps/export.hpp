@@ -17,6 +17,7 @@ namespace mineloop::app {
 struct ExportedSet {
   const Dataset* dataset = nullptr;
   const std::vector<matcher::PairResult>* pairs = nullptr;
+  bool retrieval = false;  ///< the model's retrieval stage was on (pairs/stage names it)
 };
 
 /// What the pipeline's values were computed with.

@@ -138,6 +138,46 @@ nlohmann::json paperFunnel() {
   return f;
 }
 
+namespace {
+
+/// Table 1's rows: the paper's stages, and the retrieval stage after the radius test when a
+/// funnel has it (the paper has none: its cells are "-").
+struct Table1Row {
+  const char* stage;
+  const char* label;
+  int paper;  ///< index into the paper's funnel; -1: not a stage of the paper
+};
+
+std::vector<Table1Row> table1Rows(const std::vector<std::pair<std::string, nlohmann::json>>& f) {
+  std::vector<Table1Row> rows;
+  const char* const labels[kFunnelStages] = {"Original data set", "Degree matching",
+                                             "Radii difference", "2D MSE", "Logistic regression"};
+  bool retrieval = false;
+  for (const auto& [name, funnel] : f)
+    for (const nlohmann::json& row : funnel) retrieval = retrieval || row["stage"] == "retrieval";
+  for (int r = 0; r < kFunnelStages; ++r) {
+    rows.push_back({kFunnelNames[r], labels[r], r});
+    if (retrieval && std::string(kFunnelNames[r]) == "radius")
+      rows.push_back({"retrieval", "Retrieval (k nearest)", -1});
+  }
+  return rows;
+}
+
+/// The funnel's row of `stage`, or null.
+const nlohmann::json* funnelRow(const nlohmann::json& funnel, const std::string& stage) {
+  for (const nlohmann::json& row : funnel)
+    if (row["stage"] == stage) return &row;
+  return nullptr;
+}
+
+std::string cells(const nlohmann::json* row, const char* between) {
+  if (!row) return std::string("-") + between + "-";
+  return std::to_string((*row)["incorrect"].get<int>()) + between +
+         std::to_string((*row)["correct"].get<int>());
+}
+
+}  // namespace
+
 std::string table1Markdown(
     const std::string& title, const std::vector<std::pair<std::string, nlohmann::json>>& funnels,
     const std::vector<std::pair<std::string, nlohmann::json>>& per_degree_funnels) {
@@ -149,12 +189,14 @@ std::string table1Markdown(
   md << "\n|---|---:|---:|";
   for (std::size_t k = 0; k < funnels.size(); ++k) md << "---:|---:|";
   md << '\n';
-  const char* const labels[kFunnelStages] = {"Original data set", "Degree matching",
-                                             "Radii difference", "2D MSE", "Logistic regression"};
-  for (int r = 0; r < kFunnelStages; ++r) {
-    md << "| " << labels[r] << " | " << kPaperIncorrect[r] << " | " << kPaperCorrect[r] << " |";
-    for (const auto& [name, f] : funnels)
-      md << ' ' << f[r]["incorrect"].get<int>() << " | " << f[r]["correct"].get<int>() << " |";
+  const std::vector<Table1Row> rows = table1Rows(funnels);
+  for (const Table1Row& r : rows) {
+    md << "| " << r.label << " | ";
+    if (r.paper >= 0)
+      md << kPaperIncorrect[r.paper] << " | " << kPaperCorrect[r.paper] << " |";
+    else
+      md << "- | - |";
+    for (const auto& [name, f] : funnels) md << ' ' << cells(funnelRow(f, r.stage), " | ") << " |";
     md << '\n';
   }
   md << "\nThe paper's numbers are from the Bruceton research mine (46 observations, 2070 ordered "
@@ -168,16 +210,14 @@ std::string table1Markdown(
     md << "\n|---|";
     for (std::size_t k = 0; k < per_degree.size(); ++k) md << "---:|";
     md << '\n';
-    for (int r = 0; r < kFunnelStages; ++r) {
-      md << "| " << labels[r] << " |";
-      for (const auto& [d, f] : per_degree.items())
-        md << ' ' << f[r]["incorrect"].get<int>() << " / " << f[r]["correct"].get<int>() << " |";
+    for (const Table1Row& r : rows) {
+      md << "| " << r.label << " |";
+      for (const auto& [d, f] : per_degree.items()) md << ' ' << cells(funnelRow(f, r.stage), " / ") << " |";
       md << '\n';
     }
   }
   return md.str();
 }
-
 
 namespace {
 

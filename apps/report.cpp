@@ -80,7 +80,8 @@ PairsFile readPairs(const std::filesystem::path& path) {
     f.truth.push_back(r[2] == "1");
     bool known = false;
     for (const Stage s :
-         {Stage::kDegree, Stage::kRadius, Stage::kMse2d, Stage::kClassifier, Stage::kAccepted})
+         {Stage::kDegree, Stage::kRadius, Stage::kRetrieval, Stage::kMse2d, Stage::kClassifier,
+          Stage::kAccepted})
       if (r[3] == matcher::toString(s)) p.stage = s, known = true;
     if (!known) throw InputError(at + ": unknown stage \"" + r[3] + "\"");
     for (int e = 0; e < matcher::kErrorElements; ++e) p.errors(e) = number(r[4 + e], at);

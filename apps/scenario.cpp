@@ -364,6 +364,16 @@ std::vector<Param> paramTable() {
                     "Mines surveyed to train on, seeds derived from the scenario's (held-out "
                     "protocol; 0: in-sample only)",
                     [](S& s) -> auto& { return s.matcher.training_mines; }),
+      intParam<int>("matcher.training.rows", 0, 60,
+                    "Pillar rows of the training mines (0: the test mine's)",
+                    [](S& s) -> auto& { return s.matcher.training_rows; }),
+      intParam<int>("matcher.training.cols", 0, 60,
+                    "Pillar columns of the training mines (0: the test mine's)",
+                    [](S& s) -> auto& { return s.matcher.training_cols; }),
+      boolParam("matcher.in_sample",
+                "Also train on the test mine itself and grade that (the paper's protocol; its "
+                "training compares every pair of the test mine, so large mines turn it off)",
+                [](S& s) -> auto& { return s.matcher.in_sample; }),
       matcherKindParam(),
   };
   for (const matcher::MatcherInfo& m : matcher::matcherRegistry())
@@ -469,6 +479,9 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source,
     throw InputError(source + ": sensor.tilt_max_deg is below sensor.tilt_min_deg");
   }
   sensors::validate(s.sensor.laser);
+  if (!s.matcher.in_sample && s.matcher.training_mines == 0)
+    throw InputError(source + ": matcher.in_sample is false and matcher.training.mines is 0: "
+                              "no protocol is left to grade");
   s.mine.min_passage = s.vehicle.width + 2.0 * s.vehicle.clearance;
   s.mine = worldgen::applyUniform(s.mine);
   return s;

@@ -55,6 +55,10 @@ struct MatcherScenario {
   MatcherScenario();
   std::string kind = "paper";  ///< the matcher `run` grades (first, with --matchers)
   int training_mines = 4;      ///< surveyed mines to train on (held-out protocol)
+  /// Pillar rows and columns of the training mines; 0: the test mine's (a large test mine
+  /// can train on mines of the size a matcher is trained on in practice).
+  int training_rows = 0, training_cols = 0;
+  bool in_sample = true;  ///< also train on the test mine and grade that (the paper's protocol)
   std::map<std::string, matcher::ParamValues> params;  ///< by matcher name, every one declared
 };
 

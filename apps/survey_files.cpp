@@ -40,70 +40,99 @@ robot::SurveySettings surveySettings(const Scenario& sc) {
   return s;
 }
 
+namespace {
+
+/// What the files after the survey need of one observation once its clouds are written.
+struct ObservationDigest {
+  int id = 0, junction = -1, true_degree = 0, degree = 0;
+  Eigen::Vector2d node_world = Eigen::Vector2d::Zero();
+  double coverage = 0.0, position_error = 0.0, radius_error = 0.0;
+};
+
+/// The survey's sink: each observation's observations.json entry and its two PCD files are
+/// made as soon as the robot completes it, so no cloud outlives its stop.
+class ObservationFiles {
+ public:
+  explicit ObservationFiles(OutputSet& files) : files_(files) {}
+  void add(robot::Observation&& o);
+  nlohmann::json entries = nlohmann::json::array();
+  std::vector<ObservationDigest> digests;
+
+ private:
+  OutputSet& files_;
+};
+
+void ObservationFiles::add(robot::Observation&& o) {
+  const std::string map_name = indexName("map2d", o.id), scan_name = indexName("scan3d", o.id);
+  // observations.json: sensed fields at the top level, truth under its own key.
+  nlohmann::json j;
+  j["id"] = o.id;
+  j["time_s"] = o.time;
+  j["degree"] = o.node.degree;
+  j["radius_m"] = o.node.radius;
+  j["node_local"] = {o.node.position.x(), o.node.position.y()};
+  j["branch_headings_rad"] = o.node.headings;
+  j["meet_points"] = o.node.meet_points;
+  j["coverage"] = o.node.coverage;
+  j["arrival_heading_rad"] = o.arrival_heading;
+  j["odom_local"] = {{"x", o.odom_local.x}, {"y", o.odom_local.y}, {"yaw", o.odom_local.yaw}};
+  j["map2d"] = map_name;
+  j["scan3d"] = scan_name;
+  j["map2d_points"] = o.map.size();
+  j["scan3d_points"] = o.scan3d.points.size();
+  j["truth"] = {{"junction", o.truth.junction},
+                {"corridor", o.truth.corridor},
+                {"degree", o.truth.degree},
+                {"radius_m", o.truth.radius},
+                {"T_world_vehicle", poseJson(o.truth.T_world_vehicle)},
+                {"node_world", {o.truth.node_world.x(), o.truth.node_world.y()}},
+                {"position_error_m", o.truth.position_error},
+                {"radius_error_m", o.truth.radius_error}};
+  entries.push_back(std::move(j));
+  digests.push_back({o.id, o.truth.junction, o.truth.degree, o.node.degree, o.truth.node_world,
+                     o.node.coverage, o.truth.position_error, o.truth.radius_error});
+  CloudColumns map2d;
+  map2d.names = {"x", "y", "z", "scan"};
+  map2d.columns.assign(4, {});
+  for (std::size_t k = 0; k < o.map.scans.size(); ++k) {
+    for (const Eigen::Vector2d& p : o.map.scans[k].points) {
+      map2d.columns[0].push_back(static_cast<float>(p.x()));
+      map2d.columns[1].push_back(static_cast<float>(p.y()));
+      map2d.columns[2].push_back(0.0f);
+      map2d.columns[3].push_back(static_cast<float>(k));
+    }
+  }
+  files_.add("dataset/" + map_name, encodePcd(map2d));
+  CloudColumns scan3d;
+  scan3d.names = {"x", "y", "z", "normal_x", "normal_y", "normal_z"};
+  scan3d.columns.assign(6, {});
+  for (std::size_t k = 0; k < o.scan3d.points.size(); ++k) {
+    for (int d = 0; d < 3; ++d) {
+      scan3d.columns[d].push_back(o.scan3d.points[k][d]);
+      scan3d.columns[3 + d].push_back(o.scan3d.normals[k][d]);
+    }
+  }
+  files_.add("dataset/" + scan_name, encodePcd(scan3d));
+}
+
+}  // namespace
+
 SurveyStage runSurveyStage(const Scenario& scenario, const worldgen::Mine& mine, OutputSet& files,
                            const robot::SurveyProgress& progress) {
   SurveyStage stage;
+  ObservationFiles written(files);
   const auto t0 = std::chrono::steady_clock::now();
-  stage.survey = robot::runSurvey(mine, surveySettings(scenario), scenario.seed, progress);
+  stage.survey = robot::runSurvey(mine, surveySettings(scenario), scenario.seed, progress,
+                                  [&](robot::Observation&& o) { written.add(std::move(o)); });
   stage.wall_time = secondsSince(t0);
   const robot::SurveyResult& r = stage.survey;
-
-  // observations.json: sensed fields at the top level, truth under its own key.
-  nlohmann::json obs = nlohmann::json::array();
+  const std::vector<ObservationDigest>& seen = written.digests;
   std::vector<double> position_errors, radius_errors;
   int degree_ok = 0;
-  for (const robot::Observation& o : r.observations) {
-    const std::string map_name = indexName("map2d", o.id), scan_name = indexName("scan3d", o.id);
-    nlohmann::json j;
-    j["id"] = o.id;
-    j["time_s"] = o.time;
-    j["degree"] = o.node.degree;
-    j["radius_m"] = o.node.radius;
-    j["node_local"] = {o.node.position.x(), o.node.position.y()};
-    j["branch_headings_rad"] = o.node.headings;
-    j["meet_points"] = o.node.meet_points;
-    j["coverage"] = o.node.coverage;
-    j["arrival_heading_rad"] = o.arrival_heading;
-    j["odom_local"] = {{"x", o.odom_local.x}, {"y", o.odom_local.y}, {"yaw", o.odom_local.yaw}};
-    j["map2d"] = map_name;
-    j["scan3d"] = scan_name;
-    j["map2d_points"] = o.map.size();
-    j["scan3d_points"] = o.scan3d.points.size();
-    j["truth"] = {{"junction", o.truth.junction},
-                  {"corridor", o.truth.corridor},
-                  {"degree", o.truth.degree},
-                  {"radius_m", o.truth.radius},
-                  {"T_world_vehicle", poseJson(o.truth.T_world_vehicle)},
-                  {"node_world", {o.truth.node_world.x(), o.truth.node_world.y()}},
-                  {"position_error_m", o.truth.position_error},
-                  {"radius_error_m", o.truth.radius_error}};
-    obs.push_back(j);
-    position_errors.push_back(o.truth.position_error);
-    radius_errors.push_back(o.truth.radius_error);
-    degree_ok += o.node.degree == o.truth.degree;
-
-    CloudColumns map2d;
-    map2d.names = {"x", "y", "z", "scan"};
-    map2d.columns.assign(4, {});
-    for (std::size_t k = 0; k < o.map.scans.size(); ++k) {
-      for (const Eigen::Vector2d& p : o.map.scans[k].points) {
-        map2d.columns[0].push_back(static_cast<float>(p.x()));
-        map2d.columns[1].push_back(static_cast<float>(p.y()));
-        map2d.columns[2].push_back(0.0f);
-        map2d.columns[3].push_back(static_cast<float>(k));
-      }
-    }
-    files.add("dataset/" + map_name, encodePcd(map2d));
-    CloudColumns scan3d;
-    scan3d.names = {"x", "y", "z", "normal_x", "normal_y", "normal_z"};
-    scan3d.columns.assign(6, {});
-    for (std::size_t k = 0; k < o.scan3d.points.size(); ++k) {
-      for (int d = 0; d < 3; ++d) {
-        scan3d.columns[d].push_back(o.scan3d.points[k][d]);
-        scan3d.columns[3 + d].push_back(o.scan3d.normals[k][d]);
-      }
-    }
-    files.add("dataset/" + scan_name, encodePcd(scan3d));
+  for (const ObservationDigest& o : seen) {
+    position_errors.push_back(o.position_error);
+    radius_errors.push_back(o.radius_error);
+    degree_ok += o.degree == o.true_degree;
   }
   nlohmann::json doc;
   doc["format"] = "mineloop.observations/1";
@@ -112,18 +141,18 @@ SurveyStage runSurveyStage(const Scenario& scenario, const worldgen::Mine& mine,
       {"map2d", "2D local map in the local frame [m]"},
       {"scan3d", "3D scan in the vehicle frame at the stop, origin moved to the detected node [m]"},
       {"odom", "odometry frame: the vehicle's pose at the start of the survey"}};
-  doc["observations"] = obs;
+  doc["observations"] = std::move(written.entries);
   files.add("dataset/observations.json", doc.dump(1) + "\n");
 
   // Every ordered pair (i, j), i != j: a correct match is the same true junction.
   std::ostringstream pairs;
   pairs << "i,j,match,same_degree\n";
   std::size_t n_pairs = 0, n_correct = 0, n_unequal = 0;
-  for (const robot::Observation& a : r.observations) {
-    for (const robot::Observation& b : r.observations) {
+  for (const ObservationDigest& a : seen) {
+    for (const ObservationDigest& b : seen) {
       if (a.id == b.id) continue;
-      const bool match = a.truth.junction == b.truth.junction;
-      const bool same_degree = a.truth.degree == b.truth.degree;
+      const bool match = a.junction == b.junction;
+      const bool same_degree = a.true_degree == b.true_degree;
       pairs << a.id << ',' << b.id << ',' << (match ? 1 : 0) << ',' << (same_degree ? 1 : 0)
             << '\n';
       ++n_pairs;
@@ -162,14 +191,14 @@ SurveyStage runSurveyStage(const Scenario& scenario, const worldgen::Mine& mine,
                1.5);
     }
   }
-  for (const robot::Observation& o : r.observations) {
-    const Rgb colour = o.node.degree == o.truth.degree ? Rgb{0, 170, 60} : Rgb{220, 0, 0};
-    fillCircle(canvas.image, canvas.toPixel(o.truth.node_world), 4.0, colour);
+  for (const ObservationDigest& o : seen) {
+    const Rgb colour = o.degree == o.true_degree ? Rgb{0, 170, 60} : Rgb{220, 0, 0};
+    fillCircle(canvas.image, canvas.toPixel(o.node_world), 4.0, colour);
   }
   files.add("survey.png", encodePng(canvas.image));
 
-  const double n = static_cast<double>(std::max<std::size_t>(1, r.observations.size()));
-  stage.summary["survey"] = {{"observations", r.observations.size()},
+  const double n = static_cast<double>(std::max<std::size_t>(1, seen.size()));
+  stage.summary["survey"] = {{"observations", seen.size()},
                              {"ordered_pairs", n_pairs},
                              {"correct_pairs", n_correct},
                              {"unequal_degree_pairs", n_unequal},
@@ -183,13 +212,11 @@ SurveyStage runSurveyStage(const Scenario& scenario, const worldgen::Mine& mine,
       {"degree_accuracy", degree_ok / n},
       {"position_error_median_m", median(position_errors)},
       {"radius_error_median_m", median(radius_errors)},
-      {"coverage_min", r.observations.empty()
-                           ? 0.0
-                           : std::min_element(r.observations.begin(), r.observations.end(),
-                                              [](const auto& a, const auto& b) {
-                                                return a.node.coverage < b.node.coverage;
-                                              })
-                                 ->node.coverage}};
+      {"coverage_min", seen.empty() ? 0.0
+                                    : std::min_element(seen.begin(), seen.end(),
+                                                       [](const auto& a, const auto& b) {
+                                                         return a.coverage < b.coverage;
+                                                       })->coverage}};
   // Wall-clock figures are the only thing in the outputs that is not reproducible.
   stage.summary["sim"] = {{"time_s", r.sim_time},
                           {"physics_steps", r.physics_steps},

@@ -87,12 +87,18 @@ std::vector<std::string> row(const SweepItem& item, const nlohmann::json& summar
       after_classifier.resize(after_classifier.size() + 2);
       continue;
     }
-    const nlohmann::json& funnel = summary[p].at("funnel");  // Table 1's rows, kStages' order
-    for (int s = 0; s < 5; ++s) {
-      r.push_back(count(funnel.at(s), "correct"));
-      r.push_back(count(funnel.at(s), "incorrect"));
+    // Table 1's rows by name (a retrieval row, when the stage was on, is not a column).
+    const nlohmann::json& funnel = summary[p].at("funnel");
+    const auto stage = [&](const char* name) -> const nlohmann::json& {
+      for (const nlohmann::json& f : funnel)
+        if (f.at("stage") == name) return f;
+      throw std::logic_error(std::string("summary.json: no funnel row ") + name);
+    };
+    for (const char* s : kStages) {
+      r.push_back(count(stage(s), "correct"));
+      r.push_back(count(stage(s), "incorrect"));
     }
-    const nlohmann::json& last = funnel.at(4);
+    const nlohmann::json& last = stage("classifier");
     after_classifier.push_back(correct_pairs == 0
                                    ? std::string()
                                    : fixed(last.at("correct").get<double>() / correct_pairs, 4));
@@ -148,12 +154,12 @@ SweepSpec parseSweep(const std::string& yaml_text, const std::filesystem::path& 
   }
   if (!root.IsMap()) throw InputError(where + ": not a mapping");
   SweepSpec spec;
-  const std::set<std::string> known{"name", "base", "seed", "seeds", "set", "parameters"};
+  const std::set<std::string> known{"name", "base", "seed", "seeds", "set", "parameters", "zip"};
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
     if (!known.count(key))
       throw InputError(where + ": unknown key \"" + key +
-                       "\" (known: name, base, seed, seeds, set, parameters)");
+                       "\" (known: name, base, seed, seeds, set, parameters, zip)");
   }
   const auto scalar = [&](const char* key) -> std::string {
     const YAML::Node n = root[key];
@@ -178,6 +184,11 @@ SweepSpec parseSweep(const std::string& yaml_text, const std::filesystem::path& 
   spec.seed = root["seed"] ? static_cast<std::uint64_t>(integer("seed", 0)) : 1;
   spec.seeds = root["seeds"] ? static_cast<int>(integer("seeds", 1)) : 1;
   if (spec.seeds > 1000) throw InputError(where + ": \"seeds\" above 1000");
+  if (root["zip"]) {
+    const std::string z = scalar("zip");
+    if (z != "true" && z != "false") throw InputError(where + ": \"zip\" must be true or false");
+    spec.zip = z == "true";
+  }
   if (const YAML::Node sets = root["set"]) {
     if (!sets.IsMap()) throw InputError(where + ": \"set\" is not a mapping of key: value");
     for (const auto& kv : sets) {
@@ -210,6 +221,10 @@ SweepSpec parseSweep(const std::string& yaml_text, const std::filesystem::path& 
     }
     for (const SweepParameter& other : spec.parameters)
       if (other.key == sp.key) throw InputError(at + ": " + sp.key + " is swept twice");
+    if (spec.zip && !spec.parameters.empty() &&
+        sp.values.size() != spec.parameters.front().values.size())
+      throw InputError(at + ": with zip, every parameter needs as many values as the first (" +
+                       std::to_string(spec.parameters.front().values.size()) + ")");
     spec.parameters.push_back(std::move(sp));
   }
   return spec;
@@ -223,6 +238,7 @@ std::vector<SweepItem> sweepItems(const SweepSpec& spec) {
       throw InputError(spec.name + ": more than 100000 points");
     points *= static_cast<int>(p.values.size());
   }
+  if (spec.zip) points = static_cast<int>(spec.parameters.front().values.size());
   Rng seeds_stream(spec.seed, "sweep.seed");
   std::vector<std::uint64_t> seeds;
   for (int s = 0; s < spec.seeds; ++s) seeds.push_back(seeds_stream.fork(s).next() >> 1);
@@ -232,7 +248,7 @@ std::vector<SweepItem> sweepItems(const SweepSpec& spec) {
     int rest = point;
     for (int p = static_cast<int>(spec.parameters.size()) - 1; p >= 0; --p) {
       const auto& v = spec.parameters[p].values;
-      values[p] = v[rest % v.size()];
+      values[p] = spec.zip ? v[point] : v[rest % v.size()];
       rest /= static_cast<int>(v.size());
     }
     std::vector<std::string> overrides = spec.sets;
@@ -302,6 +318,15 @@ void runSweepItems(const SweepSpec& spec, const std::vector<SweepItem>& items,
                           ? summary["timing_s"]
                           : nlohmann::json::object();
       j["wall_s"] = seconds;
+      if (summary.is_object()) {
+        // What a scaling figure needs beyond the row: the mine's size and the whole funnels
+        // (with the retrieval stage, which sweep.csv has no column for).
+        j["junctions"] = summary.at("generation").at("truth").at("junctions");
+        j["observations"] = summary.at("observations");
+        if (summary.contains("localization")) j["localization"] = summary["localization"];
+        for (const char* p : kProtocols)
+          if (summary.contains(p)) j["funnels"][p] = summary[p].at("funnel");
+      }
       OutputSet out;
       out.add(itemName(item.index), j.dump(1) + "\n");
       out.commit(dir);
@@ -336,7 +361,7 @@ std::vector<int> mergeSweep(const SweepSpec& spec, const std::vector<SweepItem>&
   nlohmann::json params = nlohmann::json::array();
   for (const SweepParameter& p : spec.parameters)
     params.push_back({{"key", p.key}, {"values", p.values}});
-  const nlohmann::json doc = {{"format", "mineloop.sweep/1"},
+  nlohmann::json doc = {{"format", "mineloop.sweep/1"},
                               {"name", spec.name},
                               {"base", spec.base.filename().string()},
                               {"seed", spec.seed},
@@ -344,6 +369,7 @@ std::vector<int> mergeSweep(const SweepSpec& spec, const std::vector<SweepItem>&
                               {"set", spec.sets},
                               {"parameters", params},
                               {"items", items.size()}};
+  if (spec.zip) doc["zip"] = true;  // absent otherwise: the files of grid sweeps are unchanged
   OutputSet out;
   out.add("sweep.csv", csv);
   out.add("sweep.json", doc.dump(2) + "\n");

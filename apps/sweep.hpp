@@ -25,6 +25,9 @@ struct SweepSpec {
   int seeds = 1;                  ///< seeds per point
   std::vector<std::string> sets;  ///< key=value applied to every item
   std::vector<SweepParameter> parameters;
+  /// The parameters vary together (point k: the k-th value of each, all lists of one length)
+  /// instead of over their grid: a ladder of mine sizes sets rows and columns at once.
+  bool zip = false;
 };
 
 /// Parses SWEEP.yaml; unknown keys, empty lists and malformed values are InputErrors that name

@@ -7,6 +7,7 @@ add_library(mineloop_matcher
   threshold_matcher.cpp  # the baselines' shared shape: degree gate, score, learnt threshold
   tricp.cpp              # trimmed ICP, 2D and 3D (nanoflann)
   classifier.cpp         # Gaussian Phi and logistic regression
+  retrieval.cpp          # retrieval before registration: radius signatures, k nearest
   compare.cpp            # CompareNodes (Fig. 3)
   training.cpp           # thresholds and classifiers per degree
   paper_model.cpp        # the paper's model.json

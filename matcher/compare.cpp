@@ -29,6 +29,8 @@ const char* toString(Stage stage) {
       return "degree";
     case Stage::kRadius:
       return "radius";
+    case Stage::kRetrieval:
+      return "retrieval";
     case Stage::kMse2d:
       return "mse2d";
     case Stage::kClassifier:
@@ -230,7 +232,8 @@ PairResult compareNodes(const PreparedNode& a, const PreparedNode& b, const Matc
 }
 
 std::vector<PairResult> matchAll(const std::vector<PreparedNode>& nodes, const MatcherModel& model,
-                                 const MatchSettings& s, MatchTiming* timing) {
+                                 const MatchSettings& s, MatchTiming* timing,
+                                 const RetrievalSet* retrieval) {
   // Stage by stage, each in parallel over the pairs still in: the same values as
   // compareNodes pair by pair, and a time per stage.
   using Clock = std::chrono::steady_clock;
@@ -245,6 +248,11 @@ std::vector<PairResult> matchAll(const std::vector<PreparedNode>& nodes, const M
   std::vector<std::size_t> in2d, in3d;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     models[k] = topological(nodes[pairs[k].first], nodes[pairs[k].second], model, out[k]);
+    if (models[k] && retrieval &&
+        !retrieval->kept(static_cast<int>(pairs[k].first), static_cast<int>(pairs[k].second))) {
+      out[k].stage = Stage::kRetrieval;
+      models[k] = nullptr;
+    }
     if (models[k]) in2d.push_back(k);
   }
   if (timing) timing->topological = secondsSince(t0);

@@ -9,12 +9,14 @@
 
 #include "matcher/classifier.hpp"
 #include "matcher/node.hpp"
+#include "matcher/retrieval.hpp"
 #include "matcher/tricp.hpp"
 
 namespace mineloop::matcher {
 
-/// Where a pair stopped: rejected at a stage, or accepted as a candidate match.
-enum class Stage { kDegree = 0, kRadius = 1, kMse2d = 2, kClassifier = 3, kAccepted = 4 };
+/// Where a pair stopped: rejected at a stage, or accepted as a candidate match. kRetrieval is
+/// the optional stage of retrieval.hpp, between the radius test and the 2D alignment.
+enum class Stage { kDegree, kRadius, kRetrieval, kMse2d, kClassifier, kAccepted };
 const char* toString(Stage stage);
 
 /// The error vector E (Sec. 4.4), in this order.
@@ -128,8 +130,10 @@ struct MatchTiming {
 
 /// Every ordered pair (i != j) of `nodes`, stage by stage, each stage in parallel (TBB) over
 /// the pairs still in; the same results as compareNodes pair by pair, whatever the number of
-/// threads. Order: i major, j minor.
+/// threads. Order: i major, j minor. With `retrieval` (by position in `nodes`), a pair that
+/// passes the radius test but is not kept stops at Stage::kRetrieval.
 std::vector<PairResult> matchAll(const std::vector<PreparedNode>& nodes, const MatcherModel& model,
-                                 const MatchSettings& settings, MatchTiming* timing = nullptr);
+                                 const MatchSettings& settings, MatchTiming* timing = nullptr,
+                                 const RetrievalSet* retrieval = nullptr);
 
 }  // namespace mineloop::matcher

@@ -3,6 +3,9 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <optional>
+#include <stdexcept>
 
 #include "common/json_fields.hpp"
 
@@ -27,10 +30,23 @@ PaperMatcher::PaperMatcher(const ParamValues& params) {
   model_json_ = paperModelJson({}, model_.config);
 }
 
+std::vector<Stage> paperStages(bool retrieval) {
+  std::vector<Stage> s = {Stage::kDegree, Stage::kRadius, Stage::kMse2d, Stage::kClassifier};
+  if (retrieval) s.insert(s.begin() + 2, Stage::kRetrieval);
+  return s;
+}
+
+int paperStageIndex(Stage stage, bool retrieval) {
+  const int index = static_cast<int>(stage);
+  if (retrieval || stage < Stage::kRetrieval) return index;
+  if (stage == Stage::kRetrieval)
+    throw std::logic_error("a pair stopped at retrieval, with the stage off");
+  return index - 1;
+}
+
 std::vector<std::string> PaperMatcher::stages() const {
   std::vector<std::string> s;
-  for (const Stage st : {Stage::kDegree, Stage::kRadius, Stage::kMse2d, Stage::kClassifier})
-    s.emplace_back(toString(st));
+  for (const Stage st : paperStages(retrievalOn())) s.emplace_back(toString(st));
   return s;
 }
 
@@ -44,11 +60,11 @@ std::vector<FeatureDecl> PaperMatcher::features() const {
   return f;
 }
 
-PairScore toPairScore(const PairResult& p) {
+PairScore toPairScore(const PairResult& p, bool retrieval) {
   PairScore s;
   s.i = p.i;
   s.j = p.j;
-  s.stage = static_cast<int>(p.stage);
+  s.stage = paperStageIndex(p.stage, retrieval);
   s.accepted = p.stage == Stage::kAccepted;
   const bool classified = p.stage == Stage::kClassifier || p.stage == Stage::kAccepted;
   s.score = classified ? p.probability : -1.0;
@@ -68,16 +84,45 @@ void PaperMatcher::train(const std::vector<LabelledNodes>& sets) {
   std::vector<LabelledSet> labelled;
   for (const LabelledNodes& s : sets)
     labelled.push_back({prepareNodes(*s.nodes, model_.config.prepare), *s.correct});
-  model_json_ = paperModelJson(
-      matcher::train(labelled, model_.config.match, model_.config.training), model_.config);
+  const TrainingResult trained =
+      matcher::train(labelled, model_.config.match, model_.config.training);
+  model_json_ = paperModelJson(trained, model_.config);
+  if (retrievalOn()) addRetrievalCounts(sets, trained.model);
   // Scored with the model as written, so a model file read back gives the same pairs.
   model_ = paperModelFromJson(model_json_, "trained model");
 }
 
+// Per degree, the training pairs within T_r^d and of them those retrieval keeps: the counts
+// its calibration needs (k is the same on every mine, so on a small training mine it keeps a
+// larger share than on a large test mine; see matcher/README.md).
+void PaperMatcher::addRetrievalCounts(const std::vector<LabelledNodes>& sets,
+                                      const MatcherModel& model) {
+  std::map<int, std::pair<int, int>> kept;  // degree -> (pairs, correct) after retrieval
+  for (const LabelledNodes& set : sets) {
+    const std::vector<NodeRecord>& nodes = *set.nodes;
+    const RetrievalSet r = retrieveNodes(nodes, model_.config.retrieval);
+    for (std::size_t i = 0; i < nodes.size(); ++i)
+      for (std::size_t j = 0; j < nodes.size(); ++j) {
+        const auto m = model.degrees.find(nodes[i].degree);
+        if (i == j || nodes[i].degree != nodes[j].degree || m == model.degrees.end() ||
+            std::abs(nodes[i].radius - nodes[j].radius) > m->second.radius_threshold ||
+            !r.kept(static_cast<int>(i), static_cast<int>(j)))
+          continue;
+        ++kept[nodes[i].degree].first;
+        kept[nodes[i].degree].second += (*set.correct)[i][j] ? 1 : 0;
+      }
+  }
+  for (auto& [key, d] : model_json_["degrees"].items()) {
+    const std::pair<int, int> k = kept[std::stoi(key)];
+    d["after_retrieval"] = {{"pairs", k.first}, {"correct", k.second}};
+  }
+}
+
 Calibration PaperMatcher::calibration() const {
+  const bool retrieval = retrievalOn();
   Calibration c;
-  c.first_compared = static_cast<int>(Stage::kRadius);
-  c.scored_from = static_cast<int>(Stage::kClassifier);
+  c.first_compared = paperStageIndex(Stage::kRadius, retrieval);
+  c.scored_from = paperStageIndex(Stage::kClassifier, retrieval);
   const std::string src = "model";
   const double w = jsonNumber(jsonField(model_json_, "settings", src), "positive_weight", src);
   if (!model_json_.contains("degrees")) return c;
@@ -90,6 +135,13 @@ Calibration PaperMatcher::calibration() const {
     const double nm = jsonNumber(am, "pairs", where), km = jsonNumber(am, "correct", where);
     DegreeCalibration dc;
     dc.stopped = {{k - kr, (n - k) - (nr - kr)}, {kr - km, (nr - kr) - (nm - km)}};
+    if (retrieval) {
+      // Stopped by retrieval: within T_r but not kept. The 2D stage's counts are training's
+      // without retrieval (the two stages are taken as independent).
+      const nlohmann::json& at = jsonField(d, "after_retrieval", where);
+      const double nt = jsonNumber(at, "pairs", where), kt = jsonNumber(at, "correct", where);
+      dc.stopped.insert(dc.stopped.begin() + 1, StageCounts{kr - kt, (nr - kr) - (nt - kt)});
+    }
     dc.scored = {km, nm - km};
     dc.base_rate = nm > 0.0 ? w * km / (w * km + nm - km) : 0.0;
     c.degrees[std::stoi(key)] = dc;
@@ -107,14 +159,19 @@ ScoreRun PaperMatcher::scoreAll(const std::vector<NodeRecord>& records) const {
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<PreparedNode> nodes = prepareNodes(records, model_.config.prepare);
   const double prepare = secondsSince(t0);
+  const bool retrieval = retrievalOn();
+  const auto t1 = std::chrono::steady_clock::now();
+  std::optional<RetrievalSet> kept;
+  if (retrieval) kept = retrieveNodes(records, model_.config.retrieval);
+  const double retrieve = secondsSince(t1);
   MatchTiming timing;
-  const std::vector<PairResult> pairs = matchAll(nodes, model_.model, model_.config.match, &timing);
+  const std::vector<PairResult> pairs =
+      matchAll(nodes, model_.model, model_.config.match, &timing, kept ? &*kept : nullptr);
   run.pairs.reserve(pairs.size());
-  for (const PairResult& p : pairs) run.pairs.push_back(toPairScore(p));
-  run.timing = {{"prepare", prepare},
-                {"degree_radius", timing.topological},
-                {"mse2d", timing.mse2d},
-                {"classifier", timing.classifier}};
+  for (const PairResult& p : pairs) run.pairs.push_back(toPairScore(p, retrieval));
+  run.timing = {{"prepare", prepare}, {"degree_radius", timing.topological}};
+  if (retrieval) run.timing.emplace_back("retrieval", retrieve);
+  run.timing.insert(run.timing.end(), {{"mse2d", timing.mse2d}, {"classifier", timing.classifier}});
   return run;
 }
 

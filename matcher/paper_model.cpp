@@ -1,5 +1,7 @@
 #include "matcher/paper_model.hpp"
 
+#include <cmath>
+
 #include "common/json_fields.hpp"
 
 namespace mineloop::matcher {
@@ -40,7 +42,12 @@ const std::vector<ParamDecl>& paperParams() {
       {"scan3d_range", kFloat, "m", 15.0, 2.0, 100.0,
        "3D points farther than this from the node (horizontally) are not matched"},
   };
-  return decls;
+  static const std::vector<ParamDecl> all = [] {
+    std::vector<ParamDecl> d = decls;
+    d.insert(d.end(), retrievalParams().begin(), retrievalParams().end());
+    return d;
+  }();
+  return all;
 }
 
 PaperConfig paperConfig(const ParamValues& v) {
@@ -55,6 +62,7 @@ PaperConfig paperConfig(const ParamValues& v) {
   c.training.logistic.positive_weight = v.get("positive_weight");
   c.prepare.map2d_range = v.get("map2d_range");
   c.prepare.scan3d_range = v.get("scan3d_range");
+  c.retrieval = retrievalSettings(v);
   return c;
 }
 
@@ -74,6 +82,12 @@ nlohmann::json paperModelJson(const TrainingResult& result, const PaperConfig& c
       {"positive_weight", c.training.logistic.positive_weight},
       {"map2d_range_m", c.prepare.map2d_range},
       {"scan3d_range_m", c.prepare.scan3d_range}};
+  if (c.retrieval.k > 0)
+    j["settings"]["retrieval"] = {{"k", c.retrieval.k},
+                                  {"range_m", c.retrieval.range},
+                                  {"ring_width_m", c.retrieval.ring_width},
+                                  {"cell_m", c.retrieval.cell},
+                                  {"radius_weight_per_m", c.retrieval.radius_weight}};
   j["degrees"] = nlohmann::json::object();
   for (const DegreeTrainingReport& rep : result.degrees) {
     nlohmann::json d;
@@ -148,6 +162,21 @@ PaperModel paperModelFromJson(const nlohmann::json& j, const std::string& source
   out.config.training.logistic.positive_weight = jsonNumber(s, "positive_weight", ws);
   out.config.prepare.map2d_range = jsonNumber(s, "map2d_range_m", ws);
   out.config.prepare.scan3d_range = jsonNumber(s, "scan3d_range_m", ws);
+  if (s.contains("retrieval")) {
+    const nlohmann::json& r = s["retrieval"];
+    const std::string wr = ws + ".retrieval";
+    RetrievalSettings& rs = out.config.retrieval;
+    const double k = jsonNumber(r, "k", wr);
+    rs.range = jsonNumber(r, "range_m", wr);
+    rs.ring_width = jsonNumber(r, "ring_width_m", wr);
+    rs.cell = jsonNumber(r, "cell_m", wr);
+    rs.radius_weight = jsonNumber(r, "radius_weight_per_m", wr);
+    if (!(k >= 1.0 && k <= 100000.0 && k == std::floor(k)) || !(rs.range > 0.0) ||
+        !(rs.ring_width > 0.0) || !(rs.cell > 0.0) || !(rs.radius_weight >= 0.0))
+      throw InputError(wr + ": k an integer in [1, 100000], range_m, ring_width_m and cell_m "
+                            "> 0 and radius_weight_per_m >= 0 expected");
+    rs.k = static_cast<int>(k);
+  }
   if (out.config.match.start_rotations < 1 || out.config.match.accept_probability < 0.0 ||
       out.config.match.accept_probability > 1.0)
     throw InputError(ws + ": start_rotations >= 1 and accept_probability in [0, 1] expected");

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "matcher/params.hpp"
+#include "matcher/retrieval.hpp"
 #include "matcher/training.hpp"
 
 namespace mineloop::matcher {
@@ -13,15 +14,18 @@ struct PaperConfig {
   PrepareSettings prepare;
   MatchSettings match;
   TrainingSettings training;
+  RetrievalSettings retrieval;  ///< k = 0: no retrieval stage
 };
 
-/// The paper's declared parameters (scenario keys matcher.NAME), in schema order.
+/// The paper's declared parameters (scenario keys matcher.NAME), in schema order; the
+/// retrieval stage's (retrievalParams()) last.
 const std::vector<ParamDecl>& paperParams();
 
 /// The settings that declared values imply.
 PaperConfig paperConfig(const ParamValues& values);
 
-/// model.json without its "training" provenance (the caller adds it).
+/// model.json without its "training" provenance (the caller adds it). With retrieval on, the
+/// settings hold "retrieval"; without it, the file is what it was before the stage existed.
 nlohmann::json paperModelJson(const TrainingResult& result, const PaperConfig& config);
 
 struct PaperModel {

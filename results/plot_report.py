@@ -31,7 +31,7 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch, Polygon  # noqa: E402
 
 PROG = "plot_report.py"
-PAIR_STAGES = ["degree", "radius", "mse2d", "classifier", "accepted"]
+PAIR_STAGES = ["degree", "radius", "retrieval", "mse2d", "classifier", "accepted"]
 REACHED = ("classifier", "accepted")
 ELEMENTS = [
     # column, axis label, unit shown, scale from file unit to unit shown
@@ -160,9 +160,18 @@ def load_pairs(path, degrees, true_degrees):
     return pairs
 
 
+def funnel_stages(groups):
+    """The stages of the funnel: the paper's, with retrieval when a protocol had the stage."""
+    return pl.STAGES_RETRIEVAL if any(len(g) == len(pl.STAGES_RETRIEVAL)
+                                      for g in groups.values()) else pl.STAGES
+
+
 def load_funnel(path):
+    """Rows per (protocol, degree). When some protocol has the retrieval stage, the groups
+    without it (the paper's) get one that removed nothing, so that every group has the same
+    stages."""
     t = pl.read_csv(path, ["protocol", "degree", "stage", "incorrect", "correct"])
-    groups = {}
+    groups, names_of = {}, {}
     for k in range(len(t)):
         proto = t.choice(k, "protocol", ["paper"] + pl.PROTOCOLS)
         deg = t.rows[k]["degree"]
@@ -173,14 +182,17 @@ def load_funnel(path):
             except ValueError:
                 t.fail(k, f"degree = '{deg}' is neither 'all' nor a positive integer")
             deg = str(int(deg))
-        stage = t.choice(k, "stage", pl.STAGES)
+        stage = t.choice(k, "stage", pl.STAGES_RETRIEVAL)
         g = groups.setdefault((proto, deg), [])
-        if len(g) >= len(pl.STAGES) or pl.STAGES[len(g)] != stage:
-            expected = pl.STAGES[len(g)] if len(g) < len(pl.STAGES) else "no further row"
+        names = names_of.setdefault((proto, deg), [])
+        order = pl.STAGES_RETRIEVAL if "retrieval" in names + [stage] else pl.STAGES
+        if len(g) >= len(order) or order[len(g)] != stage:
+            expected = order[len(g)] if len(g) < len(order) else "no further row"
             t.fail(k, f"{proto}/{deg}: stage '{stage}' out of order (expected {expected})")
         g.append((t.integer(k, "incorrect", 0), t.integer(k, "correct", 0)))
+        names.append(stage)
     for key, g in groups.items():
-        if len(g) != len(pl.STAGES):
+        if names_of[key] not in (pl.STAGES, pl.STAGES_RETRIEVAL):
             raise InputError(path, f"{key[0]}/{key[1]} has {len(g)} of the "
                                    f"{len(pl.STAGES)} stages")
     if ("paper", "all") not in groups:
@@ -190,6 +202,10 @@ def load_funnel(path):
     for proto, deg in groups:
         if deg != "all" and (proto, "all") not in groups:
             raise InputError(path, f"rows for {proto}, degree {deg} but none for degree all")
+    if funnel_stages(groups) == pl.STAGES_RETRIEVAL:
+        for g in groups.values():
+            if len(g) == len(pl.STAGES):
+                g.insert(3, g[2])
     return groups
 
 
@@ -511,7 +527,8 @@ def fig_funnel(data):
     funnel = data["funnel"]
     series = ["paper"] + data["protocols"]
     fig, axes = plt.subplots(1, 2, figsize=(13, 5.2), layout="constrained")
-    x = np.arange(len(pl.STAGES))
+    stages = funnel_stages(funnel)
+    x = np.arange(len(stages))
     width = 0.27
     top = 1
     for panel, (ax, col, label) in enumerate(zip(axes, [0, 1], ["incorrect", "correct"])):
@@ -523,7 +540,7 @@ def fig_funnel(data):
             _bar_labels(ax, bars, vals)
         pl.count_axis(ax)
         ax.set_xticks(x)
-        ax.set_xticklabels([pl.STAGE_LABELS[s] for s in pl.STAGES], rotation=15)
+        ax.set_xticklabels([pl.STAGE_LABELS[s] for s in stages], rotation=15)
         ax.set_xlabel("stage of comparison (pairs remaining after it)")
         ax.set_ylabel(f"{label} pairs remaining (count, log scale)")
         ax.set_title(f"{label.capitalize()} pairs remaining")
@@ -896,8 +913,9 @@ def write_report(data, figs):
     L.append("## Pairs remaining after each stage (Table 1)")
     L.append("")
     rows = []
-    for k, st in enumerate(pl.STAGES):
-        row = [pl.STAGE_LABELS[st], paper[k][0], paper[k][1]]
+    for k, st in enumerate(funnel_stages(funnel)):
+        # The paper had no retrieval stage.
+        row = [pl.STAGE_LABELS[st]] + (["-", "-"] if st == "retrieval" else [paper[k][0], paper[k][1]])
         for proto in protos:
             row += [funnel[(proto, "all")][k][0], funnel[(proto, "all")][k][1]]
         rows.append(row)
@@ -917,7 +935,7 @@ def write_report(data, figs):
         L.append(f"{pl.PROTOCOL_LABELS[proto].capitalize()}, split by {BASIS_TEXT[basis]}:")
         L.append("")
         rows = []
-        for k, st in enumerate(pl.STAGES):
+        for k, st in enumerate(funnel_stages(funnel)):
             rows.append([pl.STAGE_LABELS[st]] +
                         [f"{funnel[(proto, str(d))][k][0]} / {funnel[(proto, str(d))][k][1]}"
                          for d in degs])

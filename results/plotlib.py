@@ -22,10 +22,13 @@ DPI = 150
 
 # The paper's Table 1 (Bruceton research mine, trained and tested on the same data).
 STAGES = ["original", "degree", "radius", "mse2d", "classifier"]
+# With matcher.retrieval.k > 0 the funnel has one stage more, which the paper did not have.
+STAGES_RETRIEVAL = ["original", "degree", "radius", "retrieval", "mse2d", "classifier"]
 STAGE_LABELS = {
     "original": "Original data set",
     "degree": "Degree matching",
     "radius": "Radii difference",
+    "retrieval": "Retrieval (k nearest)",
     "mse2d": "2D MSE",
     "classifier": "Logistic regression",
 }

@@ -32,7 +32,8 @@ class Survey {
         back_(s.back),
         odo_(s.odometry, seed) {}
 
-  SurveyResult run(const SurveyProgress& progress) {
+  SurveyResult run(const SurveyProgress& progress, const ObservationSink& sink) {
+    sink_ = sink;
     result_.route = planRoute(mine_.topology);
     std::vector<Keepout> keepouts;
     for (const worldgen::ClutterItem& c : mine_.plan.clutter) {
@@ -251,7 +252,10 @@ class Survey {
     obs.truth.node_world = Pose2::planar(obs.truth.T_world_vehicle).matrix() * obs.node.position;
     obs.truth.position_error = (obs.truth.node_world - J.position).norm();
     obs.truth.radius_error = std::abs(obs.node.radius - J.radius);
-    result_.observations.push_back(std::move(obs));
+    if (sink_)
+      sink_(std::move(obs));
+    else
+      result_.observations.push_back(std::move(obs));
   }
 
   const worldgen::Mine& mine_;
@@ -263,6 +267,7 @@ class Survey {
   std::unique_ptr<Vehicle> vehicle_;
   std::unique_ptr<octomap::OcTree> tree_;
   std::vector<Pending> pending_;
+  ObservationSink sink_;
   SurveyResult result_;
   std::uint64_t scan_stream_ = 0;
   int observations_ = 0;
@@ -273,9 +278,10 @@ class Survey {
 }  // namespace
 
 SurveyResult runSurvey(const worldgen::Mine& mine, const SurveySettings& settings,
-                       std::uint64_t seed, const SurveyProgress& progress) {
+                       std::uint64_t seed, const SurveyProgress& progress,
+                       const ObservationSink& sink) {
   Survey survey(mine, settings, seed);
-  return survey.run(progress);
+  return survey.run(progress, sink);
 }
 
 }  // namespace mineloop::robot

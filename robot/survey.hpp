@@ -83,7 +83,13 @@ using SurveyProgress = std::function<void(double)>;
 
 /// Drives the whole route. The mine's topology gives the route only; the mesh is what the
 /// vehicle and the lasers meet. Throws std::runtime_error if the vehicle gets stuck.
+/// Receives each observation as soon as it is complete, in id order; with one, the survey
+/// keeps none of them (SurveyResult::observations stays empty), so its memory does not grow
+/// with the clouds of every stop.
+using ObservationSink = std::function<void(Observation&&)>;
+
 SurveyResult runSurvey(const worldgen::Mine& mine, const SurveySettings& settings,
-                       std::uint64_t seed, const SurveyProgress& progress = {});
+                       std::uint64_t seed, const SurveyProgress& progress = {},
+                       const ObservationSink& sink = {});
 
 }  // namespace mineloop::robot

@@ -38,7 +38,8 @@ set_tests_properties(regression.catches_degradation PROPERTIES LABELS regression
 
 # Every shipped sweep parses and every item's scenario is valid (the sweeps themselves run in
 # scripts/make-reference; their results are in results/reference/sweeps/).
-file(GLOB MINELOOP_SWEEPS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/sweeps/*.yaml)
+file(GLOB MINELOOP_SWEEPS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/sweeps/*.yaml
+     ${PROJECT_SOURCE_DIR}/scenarios/scale/*.yaml)
 list(FILTER MINELOOP_SWEEPS EXCLUDE REGEX "/base\\.yaml$")
 foreach(sweep ${MINELOOP_SWEEPS})
   get_filename_component(name ${sweep} NAME_WE)
@@ -56,3 +57,8 @@ set_tests_properties(export.roundtrip PROPERTIES LABELS export TIMEOUT 600)
 add_test(NAME external.grade COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/external/run.sh
          $<TARGET_FILE:mineloop> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/external-out)
 set_tests_properties(external.grade PROPERTIES LABELS external TIMEOUT 900)
+
+# The scale ladder's plotter on made-up ladders of known exponents, and its bad input.
+add_test(NAME scaling.plot COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scaling/check_plot.py
+         ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/scaling-out)
+set_tests_properties(scaling.plot PROPERTIES LABELS scaling TIMEOUT 300)

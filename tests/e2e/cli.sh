@@ -103,6 +103,37 @@ check "train" expect_exit 0 "" train "$work/bru1/training/mine_1" "$work/bru1/tr
   --set matcher.robust_phi=true --set matcher.cv_missed_cost=10
 check "match" expect_exit 0 "" match "$work/bru1" --model "$work/m/model.json" -o "$work/m/out"
 check "match reproduces run" cmp "$work/bru1/pairs.csv" "$work/m/out/pairs.csv"
+# Retrieval before registration (k = 8, the scale ladder's): the same model with the stage on
+# keeps every correct pair of bruceton, and every pair it does not stop is the same as without.
+python3 - "$work/m/model.json" "$work/m/model_k8.json" <<'PY'
+import json, sys
+m = json.load(open(sys.argv[1]))
+m["settings"]["retrieval"] = {"k": 8, "range_m": 15.0, "ring_width_m": 0.25, "cell_m": 0.1,
+                              "radius_weight_per_m": 4.0}
+json.dump(m, open(sys.argv[2], "w"))
+PY
+check "match with retrieval" expect_exit 0 "" match "$work/bru1" --model "$work/m/model_k8.json" -o "$work/m/k8"
+retrieval_keeps_the_funnel() {
+  python3 - "$work/bru1/pairs.csv" "$work/m/k8/pairs.csv" "$work/m/k8/summary.json" <<'PY'
+import csv, json, sys
+off = list(csv.DictReader(open(sys.argv[1])))
+on = list(csv.DictReader(open(sys.argv[2])))
+assert len(off) == len(on) == 2070, (len(off), len(on))
+stopped = 0
+for a, b in zip(off, on):
+    assert (a["i"], a["j"]) == (b["i"], b["j"])
+    if b["stage"] == "retrieval":
+        assert a["stage"] not in ("degree", "radius"), a
+        assert a["truth"] == "0", ("a correct pair stopped by retrieval", a)
+        stopped += 1
+    else:
+        assert a == b, (a, b)
+funnel = {r["stage"]: r for r in json.load(open(sys.argv[3]))["matchers"]["paper"]["model"]["funnel"]}
+assert funnel["retrieval"]["correct"] == funnel["radius"]["correct"] == 108, funnel
+assert funnel["radius"]["incorrect"] - funnel["retrieval"]["incorrect"] == stopped > 0, funnel
+PY
+}
+check "retrieval keeps every correct pair, the rest unchanged" retrieval_keeps_the_funnel
 # A data set from a real robot: no truth, PCDs in ascii and binary_compressed (PCL's reader).
 check "match a robot's data set" expect_exit 0 "" match "$src/tests/data/robot_dataset" \
   --model "$work/m/model.json" -o "$work/robot"

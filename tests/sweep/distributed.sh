@@ -63,6 +63,11 @@ bad no_values "$(printf "name: x\nbase: $SRC/scenarios/regression/tiny.yaml\npar
 bad bad_value "$(printf "name: x\nbase: $SRC/scenarios/regression/tiny.yaml\nparameters:\n  - key: sensor.range_sigma\n    values: [-1]")" 'sensor.range_sigma'
 bad bad_key "$(printf "name: x\nbase: $SRC/scenarios/regression/tiny.yaml\nparameters:\n  - key: sensor.no_such_key\n    values: [1]")" 'no_such_key'
 bad malformed "$(printf "name: [x\nbase: $SRC/scenarios/regression/tiny.yaml")" 'malformed YAML'
+bad zip_lengths "$(printf "name: x\nbase: $SRC/scenarios/regression/tiny.yaml\nzip: true\nparameters:\n  - key: mine.rows\n    values: [1, 2]\n  - key: mine.cols\n    values: [1, 2, 3]")" 'as many values as the first (2)'
+bad zip_not_bool "$(printf "name: x\nbase: $SRC/scenarios/regression/tiny.yaml\nzip: yes please\nparameters:\n  - key: mine.rows\n    values: [1]")" '"zip" must be true or false'
+# zip: the parameters vary together, so two lists of three values are three items, not nine.
+printf "name: z\nbase: $SRC/scenarios/regression/tiny.yaml\nzip: true\nparameters:\n  - key: mine.rows\n    values: [1, 2, 3]\n  - key: mine.cols\n    values: [3, 2, 1]\n" >"$OUT/zip.yaml"
+"$BIN" sweep "$OUT/zip.yaml" --dry-run | grep -q "3 items" || fail "zip: not 3 items"
 set +e
 "$BIN" sweep "$SWEEP" -o "$OUT/bad_shard" --shard 2/2 >"$OUT/shard.log" 2>&1
 rc=$?

@@ -2,6 +2,7 @@
 // PairScore, and the scenario keys built from the declarations.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -121,7 +122,10 @@ TEST(PaperMatcher, PairScoreOfEachStage) {
                         Stage::kAccepted}) {
     p.stage = s;
     const PairScore q = toPairScore(p);
-    EXPECT_EQ(q.stage, static_cast<int>(s));
+    const std::vector<Stage> order = paperStages(false);  // the index: the stage's place in it
+    EXPECT_EQ(q.stage, std::find(order.begin(), order.end(), s) - order.begin());
+    // With the retrieval stage on, every stage from it on moves one place.
+    EXPECT_EQ(toPairScore(p, true).stage, q.stage + (s > Stage::kRadius ? 1 : 0));
     EXPECT_EQ(q.accepted, s == Stage::kAccepted);
     // P ranks the pairs that reached the classifier; the others rank below every P.
     EXPECT_EQ(q.score, s >= Stage::kClassifier ? 0.8 : -1.0);
@@ -131,6 +135,11 @@ TEST(PaperMatcher, PairScoreOfEachStage) {
     EXPECT_EQ(q.features[7], static_cast<double>(IcpStatus::kMaxIterations));  // status2d
     EXPECT_TRUE(std::isnan(q.features[8]));                                    // no 3D
   }
+  p.stage = Stage::kRetrieval;
+  ParamValues with(paperParams());
+  with.set("retrieval.k", 5);
+  EXPECT_EQ(stageName(PaperMatcher(with).stages(), toPairScore(p, true).stage), "retrieval");
+  EXPECT_THROW(toPairScore(p, false), std::logic_error);  // stopped by a stage that was off
 }
 
 TEST(MatcherScenario, KeysComeFromTheDeclarations) {

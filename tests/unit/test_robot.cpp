@@ -172,6 +172,21 @@ TEST(Survey, SameSeedSameDataSetOtherSeedOtherNoise) {
     EXPECT_EQ(a.observations[i].node.position, b.observations[i].node.position);
   }
   EXPECT_NE(a.observations[0].map.points(), c.observations[0].map.points());
+  // With a sink, each observation goes to it as it is completed, in id order, and the survey
+  // keeps none; what the sink gets is what the survey would have kept.
+  std::vector<Observation> sunk;
+  const SurveyResult d = runSurvey(mine, s, 5, {}, [&](Observation&& o) {
+    EXPECT_EQ(o.id, static_cast<int>(sunk.size()));
+    sunk.push_back(std::move(o));
+  });
+  EXPECT_TRUE(d.observations.empty());
+  ASSERT_EQ(sunk.size(), a.observations.size());
+  for (std::size_t i = 0; i < sunk.size(); ++i) {
+    EXPECT_EQ(sunk[i].map.points(), a.observations[i].map.points());
+    EXPECT_EQ(sunk[i].scan3d.points, a.observations[i].scan3d.points);
+    EXPECT_EQ(sunk[i].truth.junction, a.observations[i].truth.junction);
+  }
+  EXPECT_EQ(d.trajectory.size(), a.trajectory.size());
 }
 
 // ---- node detection on analytic maps ----------------------------------------------------
