@@ -5,7 +5,9 @@ add_library(mineloop_matcher
   calibration.cpp        # a matcher's output as a likelihood ratio (for mappers)
   registry.cpp           # matchers by name
   threshold_matcher.cpp  # the baselines' shared shape: degree gate, score, learnt threshold
-  tricp.cpp              # trimmed ICP, 2D and 3D (nanoflann)
+  kdtree.cpp             # the closest-point k-d tree (nanoflann's splits, flat search)
+  coherent_order.cpp     # the order its queries are made in (Morton)
+  tricp.cpp              # trimmed ICP, 2D and 3D
   classifier.cpp         # Gaussian Phi and logistic regression
   retrieval.cpp          # retrieval before registration: radius signatures, k nearest
   compare.cpp            # CompareNodes (Fig. 3)

@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <map>
 #include <numbers>
+#include <unordered_set>
 
 namespace mineloop::matcher {
 namespace {
@@ -20,6 +22,16 @@ std::vector<T> strided(const std::vector<T>& in, std::size_t cap) {
   for (std::size_t k = 0; k < cap; ++k) out.push_back(in[k * in.size() / cap]);
   return out;
 }
+
+/// A 2D cell's hash: the two cell indices mixed (splitmix64's finaliser on the second).
+struct CellHash {
+  std::size_t operator()(const std::pair<long long, long long>& c) const {
+    std::uint64_t h = static_cast<std::uint64_t>(c.second) + 0x9e3779b97f4a7c15ull;
+    h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ull;
+    h = (h ^ (h >> 27)) * 0x94d049bb133111ebull;
+    return static_cast<std::size_t>((h ^ (h >> 31)) ^ static_cast<std::uint64_t>(c.first));
+  }
+};
 
 }  // namespace
 
@@ -54,22 +66,26 @@ PreparedNode prepareNode(const NodeRecord& node, const PrepareSettings& s) {
   out.radius = node.radius;
   // 2D: centred on the Voronoi node, cropped, one point per cell (first in scan order).
   PointList<2> centred;
-  std::map<std::pair<long long, long long>, bool> seen;
+  std::unordered_set<std::pair<long long, long long>, CellHash> seen;
+  seen.reserve(node.map2d.size());
   for (const Eigen::Vector2d& p : node.map2d) {
     const Eigen::Vector2d q = p - node.position;
     if (!q.allFinite() || q.norm() > s.map2d_range) continue;
     if (s.map2d_cell > 0.0) {
       const std::pair<long long, long long> cell{std::llround(std::floor(q.x() / s.map2d_cell)),
                                                  std::llround(std::floor(q.y() / s.map2d_cell))};
-      if (!seen.emplace(cell, true).second) continue;
+      if (!seen.insert(cell).second) continue;
     }
     centred.push_back(q);
   }
   out.source2d = strided(centred, s.max_source2d);
+  out.order2d = coherentOrder<2>(out.source2d);
   out.tree2d = KdTree<2>(std::move(centred));
   // 3D: already in the node frame; cropped; normals kept beside their points.
   PointList<3> points;
   std::vector<Eigen::Vector3d> normals;
+  points.reserve(node.points3d.size());
+  normals.reserve(node.points3d.size());
   for (std::size_t k = 0; k < node.points3d.size(); ++k) {
     const Eigen::Vector3d& p = node.points3d[k];
     if (!p.allFinite() || p.head<2>().norm() > s.scan3d_range) continue;
@@ -77,6 +93,7 @@ PreparedNode prepareNode(const NodeRecord& node, const PrepareSettings& s) {
     normals.push_back(k < node.normals3d.size() ? node.normals3d[k] : Eigen::Vector3d::Zero());
   }
   out.source3d = strided(points, s.max_source3d);
+  out.order3d = coherentOrder<3>(out.source3d);
   out.source_normals3d = strided(normals, s.max_source3d);
   out.normals3d = std::move(normals);
   out.tree3d = KdTree<3>(std::move(points));
@@ -97,6 +114,7 @@ Alignment2d align2d(const PreparedNode& source, const PreparedNode& target,
   const int starts = std::max(1, s.start_rotations);
   const bool coarse = s.coarse_points > 0 && s.coarse_points < source.source2d.size();
   const PointList<2> few = coarse ? strided(source.source2d, s.coarse_points) : PointList<2>{};
+  const std::vector<std::uint32_t> few_order = coherentOrder<2>(few);
   TrimmedIcpSettings quick = s.icp2d;
   quick.max_iterations = std::min(quick.max_iterations, s.coarse_iterations);
   for (int k = 0; k < starts; ++k) {
@@ -104,8 +122,9 @@ Alignment2d align2d(const PreparedNode& source, const PreparedNode& target,
     Rigid<2> T_init = Rigid<2>::Identity();
     T_init.linear() = Eigen::Rotation2Dd(2.0 * std::numbers::pi * k / starts).toRotationMatrix();
     const TrimmedIcpResult<2> r =
-        coarse ? trimmedIcp<2>(few, target.tree2d, T_init, quick)
-               : trimmedIcp<2>(source.source2d, target.tree2d, T_init, s.icp2d);
+        coarse ? trimmedIcp<2>(few, target.tree2d, T_init, quick, nullptr, &few_order)
+               : trimmedIcp<2>(source.source2d, target.tree2d, T_init, s.icp2d, nullptr,
+                               &source.order2d);
     if (!r.ok()) {
       if (!best.ok && best.best_start < 0) best.icp = r;
       continue;
@@ -122,7 +141,8 @@ Alignment2d align2d(const PreparedNode& source, const PreparedNode& target,
   if (coarse && best.ok) {
     // The best start in full, from where its coarse run ended.
     const TrimmedIcpResult<2> r =
-        trimmedIcp<2>(source.source2d, target.tree2d, best.icp.T_target_source, s.icp2d);
+        trimmedIcp<2>(source.source2d, target.tree2d, best.icp.T_target_source, s.icp2d, nullptr,
+                      &source.order2d);
     best.ok = r.ok();
     best.icp = r;
     best.icp.iterations += quick.max_iterations;
@@ -139,7 +159,7 @@ Alignment3d align3d(const PreparedNode& source, const PreparedNode& target, cons
   T_init.translation().head<2>() = T2.translation();
   Correspondences at_end;
   out.icp = trimmedIcpReestimating<3>(source.source3d, target.tree3d, T_init, s.icp3d, s.max_outer,
-                                      s.xi_tolerance, &at_end);
+                                      s.xi_tolerance, &at_end, &source.order3d);
   if (!out.icp.ok()) return out;
   out.ok = true;
   // Median angle between the normals of the xi K best correspondences (Sec. 4.4), taken from

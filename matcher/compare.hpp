@@ -3,6 +3,7 @@
 /// rotations about the Voronoi nodes, 2D MSE threshold, 3D TrICP seeded from the 2D result
 /// with the outer xi loop, the error vector, and the per-degree classifier.
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <vector>
@@ -43,6 +44,9 @@ struct PreparedNode {
   std::vector<Eigen::Vector3d> source_normals3d;
   KdTree<3> tree3d{{}};
   std::vector<Eigen::Vector3d> normals3d;  ///< of tree3d's points
+  /// coherentOrder of source2d and source3d: the order TrICP queries them in, once per node
+  /// rather than once per alignment.
+  std::vector<std::uint32_t> order2d, order3d;
 };
 
 PreparedNode prepareNode(const NodeRecord& node, const PrepareSettings& settings = {});

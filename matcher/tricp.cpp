@@ -7,67 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <nanoflann.hpp>
-#include <numeric>
 
 namespace mineloop::matcher {
-
-// ---- k-d tree ---------------------------------------------------------------------------
-
-template <int D>
-struct KdTree<D>::Impl {
-  // The tree searches single-precision copies of the points: half the memory traffic, and
-  // the data (PCD floats, 5 cm voxels) carry no more than that.
-  using PointF = Eigen::Matrix<float, D, 1>;
-  struct Adaptor {
-    const std::vector<PointF>* points;
-    std::size_t kdtree_get_point_count() const { return points->size(); }
-    float kdtree_get_pt(std::size_t i, std::size_t d) const { return (*points)[i][d]; }
-    template <class Box>
-    bool kdtree_get_bbox(Box&) const {
-      return false;
-    }
-  };
-  using Tree =
-      nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Adaptor>, Adaptor, D>;
-  PointList<D> points;
-  std::vector<PointF> points_f;
-  Adaptor adaptor{nullptr};
-  std::unique_ptr<Tree> tree;
-};
-
-template <int D>
-KdTree<D>::KdTree(PointList<D> points) : impl_(std::make_unique<Impl>()) {
-  impl_->points = std::move(points);
-  impl_->points_f.reserve(impl_->points.size());
-  for (const Point<D>& p : impl_->points) impl_->points_f.push_back(p.template cast<float>());
-  impl_->adaptor.points = &impl_->points_f;
-  if (!impl_->points.empty()) {
-    impl_->tree = std::make_unique<typename Impl::Tree>(
-        D, impl_->adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-    impl_->tree->buildIndex();
-  }
-}
-template <int D>
-KdTree<D>::~KdTree() = default;
-template <int D>
-KdTree<D>::KdTree(KdTree&&) noexcept = default;
-template <int D>
-KdTree<D>& KdTree<D>::operator=(KdTree&&) noexcept = default;
-template <int D>
-const PointList<D>& KdTree<D>::points() const {
-  return impl_->points;
-}
-template <int D>
-std::pair<unsigned, double> KdTree<D>::nearest(const Point<D>& query) const {
-  unsigned index = 0;  // nanoflann 1.4: the tree's index type
-  float d2 = std::numeric_limits<float>::infinity();
-  if (!impl_->tree) return {index, std::numeric_limits<double>::infinity()};
-  const typename Impl::PointF q = query.template cast<float>();
-  impl_->tree->knnSearch(q.data(), 1, &index, &d2);
-  // The exact squared distance to the point found, in double precision.
-  return {index, (impl_->points[index] - query).squaredNorm()};
-}
 
 // ---- pieces -------------------------------------------------------------------------------
 
@@ -148,6 +89,23 @@ bool fitRigid(const PointList<D>& src, const PointList<D>& dst, Rigid<D>& T_dst_
 
 constexpr std::size_t kParallelPoints = 8192;  ///< clouds this large query in parallel
 
+namespace {
+
+/// A source point's squared residual [m^2] beside its index, so that selecting the xi K
+/// smallest reads one array rather than gathering through an index list.
+struct Ranked {
+  double d2;
+  std::size_t k;
+};
+/// By residual, then by index: a total order, so the trimmed set is unique, and the same
+/// comparisons as ordering indices by their residuals, so std::nth_element leaves the same
+/// permutation (and the sums below add in the same order).
+bool rankedLess(const Ranked& a, const Ranked& b) {
+  return a.d2 != b.d2 ? a.d2 < b.d2 : a.k < b.k;
+}
+
+}  // namespace
+
 /// xi, MSE and pair count re-estimated from the residuals at the final transform.
 template <int D>
 void reestimate(TrimmedIcpResult<D>& r, std::vector<double> residuals,
@@ -162,7 +120,8 @@ void reestimate(TrimmedIcpResult<D>& r, std::vector<double> residuals,
 template <int D>
 TrimmedIcpResult<D> trimmedIcp(const PointList<D>& source, const KdTree<D>& target,
                                const Rigid<D>& T_init, const TrimmedIcpSettings& s,
-                               Correspondences* final) {
+                               Correspondences* final,
+                               const std::vector<std::uint32_t>* query_order) {
   if (final) *final = {};
   TrimmedIcpResult<D> r;
   r.T_target_source = T_init;
@@ -183,9 +142,12 @@ TrimmedIcpResult<D> trimmedIcp(const PointList<D>& source, const KdTree<D>& targ
     return r;
   }
   const std::size_t K = source.size();
+  // The order the closest points are queried in (any order gives the same results).
+  const std::uint32_t* by_place =
+      query_order && query_order->size() == K ? query_order->data() : nullptr;
   std::vector<double> d2(K);
   std::vector<unsigned> nn(K);
-  std::vector<std::size_t> order(K);
+  std::vector<Ranked> order(K);
   PointList<D> moved(K), sel_src, sel_dst;
   Rigid<D> T = T_init;
   double xi = s.fixed_overlap > 0.0 ? std::min(1.0, s.fixed_overlap) : 0.0;
@@ -193,9 +155,11 @@ TrimmedIcpResult<D> trimmedIcp(const PointList<D>& source, const KdTree<D>& targ
   r.status = IcpStatus::kMaxIterations;
   for (int it = 0; it <= s.max_iterations; ++it) {
     // Closest points of the moved source (Chetverikov et al., step 1). Each point's query is
-    // independent, so large clouds are split over threads with the same result.
+    // independent, so they are made in a spatially coherent order, and large clouds are
+    // split over threads, with the same result.
     auto closest = [&](std::size_t lo, std::size_t hi) {
-      for (std::size_t k = lo; k < hi; ++k) {
+      for (std::size_t j = lo; j < hi; ++j) {
+        const std::size_t k = by_place ? by_place[j] : j;
         moved[k] = T * source[k];
         const auto [i, d] = target.nearest(moved[k]);
         nn[k] = i;
@@ -216,12 +180,11 @@ TrimmedIcpResult<D> trimmedIcp(const PointList<D>& source, const KdTree<D>& targ
     // The xi K smallest residuals (step 2) and their trimmed MSE.
     const std::size_t n = std::clamp<std::size_t>(static_cast<std::size_t>(std::llround(xi * K)),
                                                   static_cast<std::size_t>(D + 1), K);
-    std::iota(order.begin(), order.end(), std::size_t{0});
-    std::nth_element(
-        order.begin(), order.begin() + static_cast<std::ptrdiff_t>(n - 1), order.end(),
-        [&](std::size_t a, std::size_t b) { return d2[a] != d2[b] ? d2[a] < d2[b] : a < b; });
+    for (std::size_t k = 0; k < K; ++k) order[k] = {d2[k], k};
+    std::nth_element(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(n - 1), order.end(),
+                     rankedLess);
     double sum = 0.0;
-    for (std::size_t k = 0; k < n; ++k) sum += d2[order[k]];
+    for (std::size_t k = 0; k < n; ++k) sum += order[k].d2;
     const double mse = sum / n;
     r.xi = xi;
     r.pairs = n;
@@ -238,8 +201,8 @@ TrimmedIcpResult<D> trimmedIcp(const PointList<D>& source, const KdTree<D>& targ
     sel_src.resize(n);
     sel_dst.resize(n);
     for (std::size_t k = 0; k < n; ++k) {
-      sel_src[k] = moved[order[k]];
-      sel_dst[k] = target.points()[nn[order[k]]];
+      sel_src[k] = moved[order[k].k];
+      sel_dst[k] = target.points()[nn[order[k].k]];
     }
     Rigid<D> dT;
     if (!fitRigid<D>(sel_src, sel_dst, dT)) {
@@ -262,7 +225,8 @@ template <int D>
 TrimmedIcpResult<D> trimmedIcpReestimating(const PointList<D>& source, const KdTree<D>& target,
                                            const Rigid<D>& T_init, const TrimmedIcpSettings& s,
                                            int max_outer, double xi_tolerance,
-                                           Correspondences* final) {
+                                           Correspondences* final,
+                                           const std::vector<std::uint32_t>* query_order) {
   TrimmedIcpSettings inner = s;
   inner.reestimate_at_end = false;
   TrimmedIcpResult<D> r;
@@ -270,7 +234,8 @@ TrimmedIcpResult<D> trimmedIcpReestimating(const PointList<D>& source, const KdT
   Rigid<D> T = T_init;
   int iterations = 0;
   for (int outer = 1; outer <= std::max(1, max_outer); ++outer) {
-    r = trimmedIcp<D>(source, target, T, inner, &at_end);  // xi estimated at its first iteration
+    // xi estimated at its first iteration
+    r = trimmedIcp<D>(source, target, T, inner, &at_end, query_order);
     iterations += r.iterations;
     r.iterations = iterations;
     r.outer_iterations = outer;
@@ -284,19 +249,20 @@ TrimmedIcpResult<D> trimmedIcpReestimating(const PointList<D>& source, const KdT
   return r;
 }
 
-template class KdTree<2>;
-template class KdTree<3>;
 template bool fitRigid<2>(const PointList<2>&, const PointList<2>&, Rigid<2>&);
 template bool fitRigid<3>(const PointList<3>&, const PointList<3>&, Rigid<3>&);
+using Order = std::vector<std::uint32_t>;
 template TrimmedIcpResult<2> trimmedIcp<2>(const PointList<2>&, const KdTree<2>&, const Rigid<2>&,
-                                           const TrimmedIcpSettings&, Correspondences*);
+                                           const TrimmedIcpSettings&, Correspondences*,
+                                           const Order*);
 template TrimmedIcpResult<3> trimmedIcp<3>(const PointList<3>&, const KdTree<3>&, const Rigid<3>&,
-                                           const TrimmedIcpSettings&, Correspondences*);
+                                           const TrimmedIcpSettings&, Correspondences*,
+                                           const Order*);
 template TrimmedIcpResult<2> trimmedIcpReestimating<2>(const PointList<2>&, const KdTree<2>&,
                                                        const Rigid<2>&, const TrimmedIcpSettings&,
-                                                       int, double, Correspondences*);
+                                                       int, double, Correspondences*, const Order*);
 template TrimmedIcpResult<3> trimmedIcpReestimating<3>(const PointList<3>&, const KdTree<3>&,
                                                        const Rigid<3>&, const TrimmedIcpSettings&,
-                                                       int, double, Correspondences*);
+                                                       int, double, Correspondences*, const Order*);
 
 }  // namespace mineloop::matcher

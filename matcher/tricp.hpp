@@ -6,36 +6,15 @@
 /// psi(xi) = MSE(xi) xi^-(1 + lambda) (the paper's eq. 1) over the sorted residuals.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <memory>
-#include <utility>
+#include <cstdint>
 #include <vector>
+
+#include "matcher/kdtree.hpp"
 
 namespace mineloop::matcher {
 
 template <int D>
-using Point = Eigen::Matrix<double, D, 1>;
-template <int D>
-using PointList = std::vector<Point<D>>;
-template <int D>
 using Rigid = Eigen::Transform<double, D, Eigen::Isometry>;
-
-/// A k-d tree (nanoflann) over a fixed point set: built once, queried by every alignment.
-template <int D>
-class KdTree {
- public:
-  explicit KdTree(PointList<D> points);
-  ~KdTree();
-  KdTree(KdTree&&) noexcept;
-  KdTree& operator=(KdTree&&) noexcept;
-  const PointList<D>& points() const;
-  bool empty() const { return points().empty(); }
-  /// Index and squared distance [m^2] of the point nearest `query`.
-  std::pair<unsigned, double> nearest(const Point<D>& query) const;
-
- private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
-};
 
 struct TrimmedIcpSettings {
   double lambda = 2.0;         ///< psi's exponent (eq. 1): 2 in 2D, 1.5 in 3D (Sec. 4.3, 4.4)
@@ -100,10 +79,14 @@ struct Correspondences {
 
 /// TrICP from `T_init`; xi is estimated at the first iteration unless fixed. `final`, when
 /// given, receives the correspondences at the final transform (empty when no iteration ran).
+/// `query_order`, when given (a permutation of the source's indices, e.g. coherentOrder), is
+/// the order the closest points are queried in: it changes no result, only how fast the tree
+/// answers (none: the source's own order).
 template <int D>
 TrimmedIcpResult<D> trimmedIcp(const PointList<D>& source, const KdTree<D>& target,
                                const Rigid<D>& T_init, const TrimmedIcpSettings& settings = {},
-                               Correspondences* final = nullptr);
+                               Correspondences* final = nullptr,
+                               const std::vector<std::uint32_t>* query_order = nullptr);
 
 /// TrICP with the paper's outer loop (Sec. 3.3): after TrICP converges, xi is re-estimated
 /// from the final alignment, which is fed back as the new initial alignment, until xi changes
@@ -113,6 +96,7 @@ TrimmedIcpResult<D> trimmedIcpReestimating(const PointList<D>& source, const KdT
                                            const Rigid<D>& T_init,
                                            const TrimmedIcpSettings& settings = {},
                                            int max_outer = 10, double xi_tolerance = 0.01,
-                                           Correspondences* final = nullptr);
+                                           Correspondences* final = nullptr,
+                                           const std::vector<std::uint32_t>* query_order = nullptr);
 
 }  // namespace mineloop::matcher
