@@ -1,7 +1,10 @@
-// The LMS-200 model against a bare Embree loop on the same rays, on the bruceton mesh.
-// Run in Release: build/bin/mineloop_bench --benchmark_filter=Sensor
+// The LMS-200 model against a bare Embree loop on the same rays, on the bruceton mesh, and
+// Embree alone on those rays in the model's batches. Run in Release:
+// build/bin/mineloop_bench --benchmark_filter=Sensor (figures: sensors/README.md).
 #include <benchmark/benchmark.h>
+#include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
 
 #include <fstream>
 #include <memory>
@@ -81,6 +84,38 @@ void BM_Sensor_BareEmbreeLoop(benchmark::State& state) {
       static_cast<double>(f.rays.size()) * state.iterations(), benchmark::Counter::kIsRate);
 }
 
+// The same rays again, in the structure-of-arrays batches the model casts (chunks of 256 beams,
+// 768 rays): the cost of Embree alone, without the Ray-to-packet gather of castPackets.
+void BM_Sensor_BareEmbreeBatches(benchmark::State& state) {
+  const Fixture& f = fixture();
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, state.range(0));
+  constexpr std::size_t kBatch = 768;
+  std::vector<sensors::RayBatch> batches;
+  for (std::size_t lo = 0; lo < f.rays.size(); lo += kBatch) {
+    const std::size_t n = std::min(kBatch, f.rays.size() - lo);
+    sensors::RayBatch& b = batches.emplace_back();
+    b.resize(static_cast<Eigen::Index>(n));
+    for (std::size_t k = 0; k < n; ++k) {
+      const sensors::Ray& r = f.rays[lo + k];
+      const auto q = static_cast<Eigen::Index>(k);
+      b.org_x[q] = r.origin.x(), b.org_y[q] = r.origin.y(), b.org_z[q] = r.origin.z();
+      b.dir_x[q] = r.direction.x(), b.dir_y[q] = r.direction.y(), b.dir_z[q] = r.direction.z();
+      b.max_range[q] = r.max_range;
+    }
+  }
+  for (auto _ : state) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, batches.size()), [&](const auto& r) {
+      sensors::HitBatch hits;
+      for (std::size_t c = r.begin(); c != r.end(); ++c) {
+        f.scene->castPackets(batches[c], hits);
+        benchmark::DoNotOptimize(hits.range.data());
+      }
+    });
+  }
+  state.counters["rays_per_s"] = benchmark::Counter(
+      static_cast<double>(f.rays.size()) * state.iterations(), benchmark::Counter::kIsRate);
+}
+
 void BM_Sensor_FullModel3dSweep(benchmark::State& state) {
   const Fixture& f = fixture();
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, state.range(0));
@@ -98,6 +133,11 @@ void BM_Sensor_FullModel3dSweep(benchmark::State& state) {
 }
 
 BENCHMARK(BM_Sensor_BareEmbreeLoop)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Sensor_BareEmbreeBatches)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(BM_Sensor_FullModel3dSweep)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -47,10 +48,7 @@ struct RaycastScene::Impl {
     if (prim == RTC_INVALID_GEOMETRY_ID) return h;
     h.range = tfar;
     h.primitive = prim;
-    Eigen::Vector3f n(nx, ny, nz);
-    n.normalize();
-    if (n.dot(dir) > 0.0f) n = -n;  // face the sensor
-    h.normal = n;
+    h.normal = facingUnitNormal(Eigen::Vector3f(nx, ny, nz), dir);
     return h;
   }
 };
@@ -126,6 +124,78 @@ RayHit RaycastScene::cast(const Ray& ray) const {
   const unsigned prim = rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? RTC_INVALID_GEOMETRY_ID
                                                                   : rh.hit.primID;
   return impl_->finish(rh.ray.tfar, prim, rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z, ray.direction);
+}
+
+void RayBatch::resize(Eigen::Index n) {
+  for (Eigen::ArrayXf* c : {&org_x, &org_y, &org_z, &dir_x, &dir_y, &dir_z, &max_range})
+    c->resize(n);
+}
+
+void HitBatch::resize(Eigen::Index n) {
+  for (Eigen::ArrayXf* c : {&range, &ng_x, &ng_y, &ng_z}) c->resize(n);
+  primitive.resize(static_cast<std::size_t>(n));
+}
+
+namespace {
+
+/// Lanes [0, n) from a column; idle lanes repeat lane 0, as the Ray overload fills them.
+void fillLanes(float* lanes, const float* column, std::size_t n) {
+  if (n == 16) {  // a constant size: vector moves, not a `rep movs` of unknown length
+    std::memcpy(lanes, column, 16 * sizeof(float));
+    return;
+  }
+  for (std::size_t k = 0; k < 16; ++k) lanes[k] = column[k < n ? k : 0];
+}
+
+inline void readLanes(const RTCRayHit16& packet, std::size_t base, std::size_t n,
+                      HitBatch& hits) {
+  float* __restrict range = hits.range.data() + base;
+  std::uint32_t* __restrict primitive = hits.primitive.data() + base;
+  for (std::size_t k = 0; k < n; ++k) {
+    const bool hit = packet.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+    range[k] = hit ? packet.ray.tfar[k] : RayHit::kNoHit;
+    primitive[k] = hit ? packet.hit.primID[k] : RayHit::kNoPrimitive;
+  }
+  std::memcpy(hits.ng_x.data() + base, packet.hit.Ng_x, n * sizeof(float));
+  std::memcpy(hits.ng_y.data() + base, packet.hit.Ng_y, n * sizeof(float));
+  std::memcpy(hits.ng_z.data() + base, packet.hit.Ng_z, n * sizeof(float));
+}
+
+}  // namespace
+
+void RaycastScene::castPackets(const RayBatch& rays, HitBatch& hits) const {
+  const auto count = static_cast<std::size_t>(rays.size());
+  hits.resize(rays.size());
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  alignas(64) RTCRayHit16 packet;
+  alignas(64) int valid[16];
+  for (std::size_t base = 0; base < count; base += 16) {
+    const std::size_t n = std::min<std::size_t>(16, count - base);
+    fillLanes(packet.ray.org_x, rays.org_x.data() + base, n);
+    fillLanes(packet.ray.org_y, rays.org_y.data() + base, n);
+    fillLanes(packet.ray.org_z, rays.org_z.data() + base, n);
+    fillLanes(packet.ray.dir_x, rays.dir_x.data() + base, n);
+    fillLanes(packet.ray.dir_y, rays.dir_y.data() + base, n);
+    fillLanes(packet.ray.dir_z, rays.dir_z.data() + base, n);
+    fillLanes(packet.ray.tfar, rays.max_range.data() + base, n);
+    for (std::size_t k = 0; k < 16; ++k) {
+      valid[k] = k < n ? -1 : 0;
+      packet.ray.tnear[k] = 0.0f;
+      packet.ray.mask[k] = 0xFFFFFFFFu;
+      packet.ray.time[k] = 0.0f;
+      packet.ray.flags[k] = 0;
+      packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+      packet.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect16(valid, impl_->scene, &context, &packet);
+    if (n == 16) {
+      readLanes(packet, base, 16, hits);  // a constant count: the loop vectorises
+    } else {
+      readLanes(packet, base, n, hits);
+    }
+  }
 }
 
 void RaycastScene::castPackets(const std::vector<Ray>& rays, std::vector<RayHit>& hits) const {

@@ -4,9 +4,13 @@
 #include <cmath>
 #include <numbers>
 
+#include <cstring>
+#include <random>
+
 #include "common/error.hpp"
 #include "sensors/lms200.hpp"
 #include "sensors/raycast_scene.hpp"
+#include "sensors/simd_kernels.hpp"
 
 namespace mineloop::sensors {
 namespace {
@@ -351,6 +355,74 @@ TEST(Lms200, BadSettingsAreRefused) {
   s = LaserSettings{};
   s.fov_deg = 0.0;
   EXPECT_THROW(Lms200{s}, InputError);
+}
+
+// ---- the batch paths against their one-at-a-time references --------------------------------
+
+bool sameBits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+TEST(RaycastScene, BatchCastGivesTheRayCastsRangesPrimitivesAndNormals) {
+  const RaycastScene scene(merge(box(Eigen::Vector3d(-9, -7, -2), Eigen::Vector3d(9, 7, 3)),
+                                 cylinder(2.0, 1.0, 1.5, -2.0, 3.0, 64)));
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  for (const int n : {1, 15, 16, 17, 1000}) {  // whole and partial packets
+    std::vector<Ray> rays;
+    RayBatch batch;
+    batch.resize(n);
+    for (int k = 0; k < n; ++k) {
+      const Eigen::Vector3f d = Eigen::Vector3f(u(rng), u(rng), 0.3f * u(rng)).normalized();
+      const Ray r{Eigen::Vector3f(-4.0f + u(rng), u(rng), 0.5f), d, k % 7 == 6 ? 2.0f : 30.0f};
+      rays.push_back(r);
+      batch.org_x[k] = r.origin.x(), batch.org_y[k] = r.origin.y(), batch.org_z[k] = r.origin.z();
+      batch.dir_x[k] = d.x(), batch.dir_y[k] = d.y(), batch.dir_z[k] = d.z();
+      batch.max_range[k] = r.max_range;
+    }
+    std::vector<RayHit> want;
+    scene.castPackets(rays, want);
+    HitBatch got;
+    scene.castPackets(batch, got);
+    int hits = 0;
+    for (int k = 0; k < n; ++k) {
+      ASSERT_EQ(got.hit(k), want[k].hit()) << "ray " << k;
+      ASSERT_TRUE(sameBits(got.range[k], want[k].range)) << "ray " << k;
+      if (!want[k].hit()) continue;
+      ++hits;
+      EXPECT_EQ(got.primitive[k], want[k].primitive);
+      const Eigen::Vector3f normal = got.normal(k, batch.direction(k));
+      for (int i = 0; i < 3; ++i) ASSERT_TRUE(sameBits(normal[i], want[k].normal[i]));
+      EXPECT_LT(normal.dot(batch.direction(k)), 0.0f);  // facing the sensor
+    }
+    EXPECT_GT(hits, 0);
+  }
+}
+
+TEST(SimdKernels, InterleaveAndFacingNormalsAreBitForBitTheirScalarReferences) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-3.0f, 3.0f);
+  for (const Eigen::Index n : {0, 1, 3, 4, 5, 8, 17}) {
+    std::vector<float> a(n), b(n), c(n), out(3 * n);
+    for (Eigen::Index i = 0; i < n; ++i) a[i] = u(rng), b[i] = u(rng), c[i] = u(rng);
+    detail::interleave3(a.data(), b.data(), c.data(), out.data(), n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      ASSERT_TRUE(sameBits(out[3 * i], a[i]) && sameBits(out[3 * i + 1], b[i]) &&
+                  sameBits(out[3 * i + 2], c[i]));
+    }
+    std::vector<float> x(n), y(n), z(n), dx(n), dy(n), dz(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      x[i] = u(rng), y[i] = u(rng), z[i] = u(rng), dx[i] = u(rng), dy[i] = u(rng), dz[i] = u(rng);
+      if (i % 5 == 2) x[i] = y[i] = z[i] = 0.0f;  // a zero normal
+    }
+    std::vector<Eigen::Vector3f> want;
+    for (Eigen::Index i = 0; i < n; ++i)
+      want.push_back(facingUnitNormal({x[i], y[i], z[i]}, {dx[i], dy[i], dz[i]}));
+    detail::facingUnitNormals(x.data(), y.data(), z.data(), dx.data(), dy.data(), dz.data(), n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      ASSERT_TRUE(sameBits(x[i], want[i].x()) && sameBits(y[i], want[i].y()) &&
+                  sameBits(z[i], want[i].z()))
+          << "n " << n << " i " << i;
+    }
+  }
 }
 
 }  // namespace
