@@ -161,6 +161,17 @@ inline void readLanes(const RTCRayHit16& packet, std::size_t base, std::size_t n
   std::memcpy(hits.ng_z.data() + base, packet.hit.Ng_z, n * sizeof(float));
 }
 
+/// The fields of packet lane k that are the same for every ray: from the origin on, every
+/// geometry, no motion blur, no hit yet.
+inline void resetLane(RTCRayHit16& packet, std::size_t k) {
+  packet.ray.tnear[k] = 0.0f;
+  packet.ray.mask[k] = 0xFFFFFFFFu;
+  packet.ray.time[k] = 0.0f;
+  packet.ray.flags[k] = 0;
+  packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+  packet.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
+}
+
 }  // namespace
 
 void RaycastScene::castPackets(const RayBatch& rays, HitBatch& hits) const {
@@ -182,12 +193,7 @@ void RaycastScene::castPackets(const RayBatch& rays, HitBatch& hits) const {
     fillLanes(packet.ray.tfar, rays.max_range.data() + base, n);
     for (std::size_t k = 0; k < 16; ++k) {
       valid[k] = k < n ? -1 : 0;
-      packet.ray.tnear[k] = 0.0f;
-      packet.ray.mask[k] = 0xFFFFFFFFu;
-      packet.ray.time[k] = 0.0f;
-      packet.ray.flags[k] = 0;
-      packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-      packet.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
+      resetLane(packet, k);
     }
     rtcIntersect16(valid, impl_->scene, &context, &packet);
     if (n == 16) {
@@ -217,13 +223,8 @@ void RaycastScene::castPackets(const std::vector<Ray>& rays, std::vector<RayHit>
       packet.ray.dir_x[k] = r.direction.x();
       packet.ray.dir_y[k] = r.direction.y();
       packet.ray.dir_z[k] = r.direction.z();
-      packet.ray.tnear[k] = 0.0f;
       packet.ray.tfar[k] = r.max_range;
-      packet.ray.mask[k] = 0xFFFFFFFFu;
-      packet.ray.time[k] = 0.0f;
-      packet.ray.flags[k] = 0;
-      packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-      packet.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
+      resetLane(packet, k);
     }
     rtcIntersect16(valid, impl_->scene, &context, &packet);
     for (std::size_t k = 0; k < n; ++k) {
