@@ -10,6 +10,7 @@ add_library(mineloop_app
   dataset.cpp
   pcd_file.cpp     # the only file that includes PCL (any PCD encoding)
   matching.cpp
+  match_shards.cpp # `match` split across processes, merged into the same bytes
   localization.cpp # the mapper over a data set, graded against the true map
   experiment.cpp   # `mineloop run`: surveys, then every matcher under both protocols
   resources.cpp    # wall time and peak memory of a stage

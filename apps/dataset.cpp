@@ -54,6 +54,14 @@ void addClouds(const CloudColumns& map, const std::string& map_where, const Clou
   }
 }
 
+/// The clouds of one observation, read in this order (the first bad file is named).
+void readClouds(const std::string& map_name, const std::string& scan_name,
+                const CloudReader& clouds, const std::string& source, matcher::NodeRecord& n) {
+  const CloudColumns map = clouds(map_name);
+  const CloudColumns scan = clouds(scan_name);
+  addClouds(map, source + "/" + map_name, scan, source + "/" + scan_name, n);
+}
+
 /// The sensed fields of observation `o`: what the matcher gets.
 matcher::NodeRecord readNode(const nlohmann::json& o, const std::string& where,
                              const CloudReader& clouds, const std::string& source) {
@@ -65,13 +73,31 @@ matcher::NodeRecord readNode(const nlohmann::json& o, const std::string& where,
   if (!pos.is_array() || pos.size() != 2 || !pos[0].is_number() || !pos[1].is_number())
     throw InputError(where + ": \"node_local\" is not [x, y]");
   n.position = Eigen::Vector2d(pos[0].get<double>(), pos[1].get<double>());
-  const std::string map_name = jsonString(o, "map2d", where),
-                    scan_name = jsonString(o, "scan3d", where);
-  const CloudColumns map = clouds(map_name);  // read in this order: the first bad file is named
-  const CloudColumns scan = clouds(scan_name);
-  addClouds(map, source + "/" + map_name, scan, source + "/" + scan_name, n);
+  readClouds(jsonString(o, "map2d", where), jsonString(o, "scan3d", where), clouds, source, n);
   return n;
 }
+
+/// A data set's records read again, one at a time, from the files parseDataset checked.
+class LazyNodes final : public matcher::NodeSource {
+ public:
+  LazyNodes(std::vector<matcher::NodeRecord> meta,
+            std::vector<std::pair<std::string, std::string>> files, CloudReader clouds,
+            std::string source)
+      : meta_(std::move(meta)), files_(std::move(files)), clouds_(std::move(clouds)),
+        source_(std::move(source)) {}
+  std::size_t size() const override { return meta_.size(); }
+  matcher::NodeRecord load(std::size_t k) const override {
+    matcher::NodeRecord n = meta_.at(k);
+    readClouds(files_[k].first, files_[k].second, clouds_, source_, n);
+    return n;
+  }
+
+ private:
+  std::vector<matcher::NodeRecord> meta_;
+  std::vector<std::pair<std::string, std::string>> files_;  ///< (map2d, scan3d) names
+  CloudReader clouds_;
+  std::string source_;
+};
 
 /// Observation `o`'s truth, when it has one (grading only): true degree, junction and pose.
 void readTruth(const nlohmann::json& o, const std::string& where, const Eigen::Vector2d& node_local,
@@ -152,7 +178,7 @@ std::size_t correctPairs(const DatasetTruth& truth) {
 }
 
 Dataset parseDataset(const FileReader& read, const CloudReader& clouds, const std::string& source,
-                     bool labels) {
+                     bool labels, bool lazy) {
   Dataset ds;
   ds.source = source;
   const std::string obs_name = source + "/observations.json";
@@ -163,11 +189,19 @@ Dataset parseDataset(const FileReader& read, const CloudReader& clouds, const st
   const nlohmann::json& list = jsonField(doc, "observations", obs_name);
   if (!list.is_array()) throw InputError(obs_name + ": \"observations\" is not a list");
   std::map<int, std::size_t> index_of;
+  std::vector<std::pair<std::string, std::string>> cloud_files;
   for (std::size_t k = 0; k < list.size(); ++k) {
     const nlohmann::json& o = list[k];
     const std::string where = obs_name + ": observation " + std::to_string(k);
     // Sensed fields only; "truth" is read apart, for grading.
     matcher::NodeRecord n = readNode(o, where, clouds, source);
+    if (lazy) {
+      cloud_files.emplace_back(o["map2d"].get<std::string>(), o["scan3d"].get<std::string>());
+      // Moved-from empty vectors: their memory goes back now (assigning {} would keep it).
+      n.map2d = std::vector<Eigen::Vector2d>();
+      n.points3d = std::vector<Eigen::Vector3d>();
+      n.normals3d = std::vector<Eigen::Vector3d>();
+    }
     if (!index_of.emplace(n.id, ds.nodes.size()).second)
       throw InputError(where + ": id " + std::to_string(n.id) + " appears twice");
     const Eigen::Vector2d node_local = n.position;
@@ -191,7 +225,13 @@ Dataset parseDataset(const FileReader& read, const CloudReader& clouds, const st
   }
   ds.provenance = {{"source", source}, {"observations", ds.nodes.size()}};
   if (labels) readLabels(read("pairs_truth.csv"), source, index_of, ds.truth);
+  if (lazy) ds.lazy = std::make_shared<LazyNodes>(ds.nodes, std::move(cloud_files), clouds, source);
   return ds;
+}
+
+std::shared_ptr<const matcher::NodeSource> nodeSource(const Dataset& ds) {
+  if (ds.lazy) return ds.lazy;
+  return std::make_shared<matcher::NodeVector>(ds.nodes);
 }
 
 Dataset parseDataset(const FileReader& read, const std::string& source, bool labels) {
@@ -208,15 +248,15 @@ Dataset parseDataset(const FileReader& read, const std::string& source, bool lab
       source, labels);
 }
 
-Dataset loadDataset(const std::filesystem::path& dir_in, bool require_labels) {
+Dataset loadDataset(const std::filesystem::path& dir_in, bool require_labels, bool lazy) {
   std::filesystem::path dir = dir_in;
   if (std::filesystem::exists(dir / "dataset" / "observations.json")) dir /= "dataset";
   if (!std::filesystem::exists(dir / "observations.json"))
     throw InputError(dir_in.string() + ": no observations.json (not a data set)");
   const bool labels = require_labels || std::filesystem::exists(dir / "pairs_truth.csv");
   Dataset ds = parseDataset([&](const std::string& name) { return readFile(dir / name); },
-                            [&](const std::string& name) { return readPcdFile(dir / name); },
-                            dir.string(), labels);
+                            [dir](const std::string& name) { return readPcdFile(dir / name); },
+                            dir.string(), labels, lazy);
   // Provenance from the run's summary beside the data set, when there is one.
   const std::filesystem::path summary = dir.parent_path() / "summary.json";
   if (std::filesystem::exists(summary)) {
@@ -232,14 +272,25 @@ Dataset loadDataset(const std::filesystem::path& dir_in, bool require_labels) {
 }
 
 Dataset datasetFromFiles(const OutputSet& files, const std::string& prefix,
-                         const std::string& source) {
-  return parseDataset(
-      [&](const std::string& name) -> std::string {
-        for (const auto& [path, bytes] : files.files())
-          if (path == prefix + name) return bytes;
-        throw InputError(source + ": no " + name);
-      },
-      source, true);
+                         const std::string& source, bool lazy) {
+  // Lazy: the loader keeps a copy of the set (its spooled files are paths); otherwise the
+  // set itself, not owned, for the time of the call.
+  const std::shared_ptr<const OutputSet> from =
+      lazy ? std::make_shared<const OutputSet>(files)
+           : std::shared_ptr<const OutputSet>(std::shared_ptr<const OutputSet>{}, &files);
+  const FileReader read = [from, prefix, source](const std::string& name) -> std::string {
+    if (!from->contains(prefix + name)) throw InputError(source + ": no " + name);
+    return from->read(prefix + name);
+  };
+  const CloudReader clouds = [read, source](const std::string& name) {
+    const std::string bytes = read(name);
+    try {
+      return decodePcd(bytes);
+    } catch (const InputError& e) {
+      throw InputError(source + "/" + name + ": " + e.what());
+    }
+  };
+  return parseDataset(read, clouds, source, true, lazy);
 }
 
 }  // namespace mineloop::app

@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -12,6 +13,7 @@
 #include "common/pcd.hpp"
 #include "mapper/arrival.hpp"
 #include "matcher/node.hpp"
+#include "matcher/node_source.hpp"
 
 namespace mineloop::app {
 
@@ -35,7 +37,10 @@ std::size_t correctPairs(const DatasetTruth& truth);
 struct Dataset {
   std::string source;         ///< where it was read from
   nlohmann::json provenance;  ///< scenario name and seed when known, source, observations
+  /// The sensed records. In a data set read lazily their clouds are empty here and `lazy`
+  /// loads each record whole, from where it was read, when asked (nodeSource).
   std::vector<matcher::NodeRecord> nodes;
+  std::shared_ptr<const matcher::NodeSource> lazy;
   /// Odometry pose at each stop (x [m], y [m], yaw [rad]), sensed but not used by the
   /// matcher; NaN when observations.json has none.
   std::vector<Eigen::Vector3d> odom_local;
@@ -58,8 +63,10 @@ using CloudReader = std::function<CloudColumns(const std::string& name)>;
 /// "odom_local" are optional. Points with a non-finite coordinate are dropped, and a
 /// non-finite normal becomes (0, 0, 0) (no normal). InputError names the file and what is
 /// wrong.
+/// With `lazy`, every cloud is read and checked here, then dropped: Dataset::lazy reads it
+/// again through `clouds` (which must then own what it reads from).
 Dataset parseDataset(const FileReader& read, const CloudReader& clouds, const std::string& source,
-                     bool labels);
+                     bool labels, bool lazy = false);
 
 /// The same, with the PCDs decoded from `read`'s bytes by decodePcd (the project's own binary
 /// PCD, as the survey writes it).
@@ -67,12 +74,17 @@ Dataset parseDataset(const FileReader& read, const std::string& source, bool lab
 
 /// A data set on disk: DIR/dataset/ or DIR itself, its PCDs read by PCL's reader (any PCD
 /// encoding and field type, readPcdFile). Labels are read when pairs_truth.csv exists
-/// (required when `require_labels`).
-Dataset loadDataset(const std::filesystem::path& dir, bool require_labels);
+/// (required when `require_labels`). With `lazy`, the clouds are read again from the files
+/// when a matcher asks (parseDataset).
+Dataset loadDataset(const std::filesystem::path& dir, bool require_labels, bool lazy = false);
 
 /// The data set staged under `prefix` ("dataset/") of `files`, as it would be read from disk
-/// (the run's own binary PCDs, decoded by decodePcd).
+/// (the run's own binary PCDs, decoded by decodePcd). With `lazy`, the set keeps a copy of
+/// `files` (spooled files are not copied: best with a spooling set) to read clouds from.
 Dataset datasetFromFiles(const OutputSet& files, const std::string& prefix,
-                         const std::string& source);
+                         const std::string& source, bool lazy = false);
+
+/// The records of a data set for a matcher: the lazy loader, or its nodes in memory.
+std::shared_ptr<const matcher::NodeSource> nodeSource(const Dataset& dataset);
 
 }  // namespace mineloop::app

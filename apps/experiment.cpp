@@ -61,9 +61,8 @@ ProtocolRun runProtocol(const std::string& kind, const matcher::ParamValues& par
 void localizeMatchers(const Scenario& scenario, RunAll& run, const Dataset& test,
                       nlohmann::json& timing) {
   if (test.stops.empty() || test.nodes.empty()) return;
-  std::string trajectory;
-  for (const auto& [path, bytes] : run.files.files())
-    if (path == "dataset/trajectory.csv") trajectory = bytes;
+  const std::string trajectory =
+      run.files.contains("dataset/trajectory.csv") ? run.files.read("dataset/trajectory.csv") : "";
   const std::vector<mapper::OdometrySample> odometry =
       parseOdometryCsv(trajectory, "dataset/trajectory.csv");
   const mapper::MapperSettings settings = mapper::mapperSettings(scenario.mapper);
@@ -88,11 +87,17 @@ void localizeMatchers(const Scenario& scenario, RunAll& run, const Dataset& test
 
 }  // namespace
 
-Surveys runSurveys(const Scenario& scenario, const ProgressFactory& progress) {
+Surveys runSurveys(const Scenario& scenario, const ProgressFactory& progress,
+                   const std::filesystem::path& spool) {
   Surveys s;
   std::optional<StageMeter> meter(std::in_place);
   GenerateResult g = runGenerate(scenario);
-  s.files = std::move(g.files);
+  if (spool.empty()) {
+    s.files = std::move(g.files);
+  } else {
+    s.files = OutputSet(spool);
+    s.files.addAll(g.files);
+  }
   s.summary = std::move(g.summary);
   s.timing["generation"] = meter->seconds();
   s.peak_mb["generation"] = meter->peakMb();
@@ -100,7 +105,8 @@ Surveys runSurveys(const Scenario& scenario, const ProgressFactory& progress) {
   const SurveyStage test = runSurveyStage(scenario, g.mine, s.files, progress("survey"));
   s.summary.update(test.summary);
   s.timing["survey"] = test.wall_time;
-  s.test = datasetFromFiles(s.files, "dataset/", "dataset");
+  // Spooling: the test mine's clouds stay on disk, read again by the matcher when it needs them.
+  s.test = datasetFromFiles(s.files, "dataset/", "dataset", !spool.empty());
   s.peak_mb["survey"] = meter->peakMb();
   meter.emplace();
   const std::vector<std::uint64_t> seeds =
@@ -138,7 +144,7 @@ std::vector<MatcherResult> gradeMatchers(const Scenario& scenario, const Surveys
 }
 
 RunAll runAllCommand(const Scenario& scenario, const std::vector<std::string>& names,
-                     const ProgressFactory& progress) {
+                     const ProgressFactory& progress, const std::filesystem::path& spool) {
   std::vector<std::string> matchers = names.empty() ? std::vector<std::string>{scenario.matcher.kind}
                                                     : names;
   for (std::size_t a = 0; a < matchers.size(); ++a) {
@@ -147,7 +153,7 @@ RunAll runAllCommand(const Scenario& scenario, const std::vector<std::string>& n
       if (matchers[a] == matchers[b])
         throw InputError("--matchers: \"" + matchers[a] + "\" given twice");
   }
-  Surveys surveys = runSurveys(scenario, progress);
+  Surveys surveys = runSurveys(scenario, progress, spool);
   RunAll run;
   run.files = std::move(surveys.files);
   run.summary = std::move(surveys.summary);
@@ -166,8 +172,8 @@ RunAll runAllCommand(const Scenario& scenario, const std::vector<std::string>& n
     const MatcherResult& r = run.matchers[m];
     for (const ProtocolRun& p : r.protocols) {
       run.files.add(p.model_file, p.model.dump(2) + "\n");
-      run.files.add(p.pairs_file, p.run.pairs_csv);
-      run.files.add(p.scores_file, p.run.scores_csv);
+      run.files.addWritten(p.pairs_file, [&](std::ostream& out) { p.run.writePairsCsv(out); });
+      run.files.addWritten(p.scores_file, [&](std::ostream& out) { p.run.writeScoresCsv(out); });
       nlohmann::json entry = p.run.summary;
       entry["model"] = p.model_file;
       entry["pairs_file"] = p.pairs_file;

@@ -3,6 +3,7 @@
 /// training mines, then for each matcher both protocols (held out: trained on the training
 /// mines; in sample: trained on the test mine, as the paper did), graded against the truth.
 /// One typed result; the CLI, sweeps and the regression suite read it.
+#include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -32,7 +33,9 @@ struct Surveys {
   nlohmann::json timing;  ///< [s] generation, survey, training_surveys
   nlohmann::json peak_mb;  ///< [MB] each of those stages' peak resident memory
 };
-Surveys runSurveys(const Scenario& scenario, const ProgressFactory& progress);
+/// With a `spool` directory, the files are staged there as they are made (OutputSet).
+Surveys runSurveys(const Scenario& scenario, const ProgressFactory& progress,
+                   const std::filesystem::path& spool = {});
 
 /// One matcher under one protocol.
 struct ProtocolRun {
@@ -59,8 +62,9 @@ struct RunAll {
   std::vector<MatcherResult> matchers;
 };
 /// `mineloop run SCENARIO [--matchers a,b,...]`: matchers empty means the scenario's
-/// matcher.kind alone.
+/// matcher.kind alone. With a `spool` directory, large files are staged there as they are made
+/// instead of in memory (OutputSet; best inside the directory the files will be committed to).
 RunAll runAllCommand(const Scenario& scenario, const std::vector<std::string>& matchers,
-                     const ProgressFactory& progress);
+                     const ProgressFactory& progress, const std::filesystem::path& spool = {});
 
 }  // namespace mineloop::app

@@ -84,7 +84,7 @@ void readPairStages(const std::string& text, const std::string& source,
 }
 
 Localization localizeDataset(const Dataset& ds, const std::vector<mapper::OdometrySample>& odometry,
-                             const std::vector<matcher::PairScore>& pairs,
+                             const matcher::PairScores& pairs,
                              const matcher::Calibration& calibration,
                              const mapper::MapperSettings& settings) {
   if (ds.stops.size() != ds.nodes.size() || ds.nodes.empty())

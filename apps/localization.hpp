@@ -42,7 +42,7 @@ struct Localization {
 /// odom_local) or no truth.
 Localization localizeDataset(const Dataset& dataset,
                              const std::vector<mapper::OdometrySample>& odometry,
-                             const std::vector<matcher::PairScore>& pairs,
+                             const matcher::PairScores& pairs,
                              const matcher::Calibration& calibration,
                              const mapper::MapperSettings& settings);
 

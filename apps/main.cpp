@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <functional>
 #include <optional>
 
 #include <unistd.h>
@@ -20,6 +21,7 @@
 #include "apps/format.hpp"
 #include "apps/localization.hpp"
 #include "apps/matching.hpp"
+#include "apps/match_shards.hpp"
 #include "apps/mpi.hpp"
 #include "apps/regress.hpp"
 #include "apps/report.hpp"
@@ -188,6 +190,60 @@ struct SweepOptions {
   bool dry_run = false;
 };
 
+/// One rank's exit code for `work` (2: bad input, 1: an internal error), its message printed:
+/// every rank then reaches the collective call that combines them.
+int rankExitCode(const std::string& who, const std::function<void()>& work) {
+  try {
+    work();
+  } catch (const mineloop::InputError& e) {
+    std::cerr << "mineloop: error: " << who << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "mineloop: internal error: " << who << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+/// Where a command stages its large files: inside its output directory (so that committing
+/// them is a rename), one per process (parts of a split run may share the directory).
+std::filesystem::path stagingDir(const std::string& out_dir) {
+  return std::filesystem::path(out_dir) / (".mineloop-staging-" + std::to_string(::getpid()));
+}
+
+/// `match --shard i/N` or under mpirun: this process's part, then the merge by the process
+/// that completes the set (rank 0 under mpirun, after every rank has written its part).
+int matchShard(const mineloop::app::MpiWorld& mpi, const std::string& dataset,
+               const std::string& model, const std::string& kind, const std::string& shard_text,
+               const std::string& out_dir) {
+  using namespace mineloop::app;
+  if (mpi.size() > 1 && !shard_text.empty())
+    throw mineloop::InputError("--shard and mpirun split the sources twice; use one of them");
+  const MatchShard shard =
+      mpi.size() > 1 ? MatchShard{mpi.rank(), mpi.size()} : parseMatchShard(shard_text);
+  const std::string who =
+      "[" + std::to_string(shard.part) + "/" + std::to_string(shard.parts) + "] ";
+  int code = rankExitCode(who, [&] {
+    std::string report;
+    runMatchShard(dataset, model, kind, shard, &report).commit(out_dir);
+    std::cout << who << report << std::endl;
+  });
+  code = mpi.maxOver(code);  // every rank has written its part here
+  if (code != 0 || mpi.rank() != 0) return code;
+  std::string report;
+  const std::optional<OutputSet> merged =
+      mergeMatchShards(out_dir, dataset, model, shard.parts, &report,
+                       stagingDir(out_dir));
+  if (!merged) {
+    std::cout << who << "parts missing; the part that completes the set merges them\n";
+    return 0;
+  }
+  merged->commit(out_dir);
+  std::cout << report << "\nmerged " << shard.parts << " parts; wrote " << out_dir
+            << "/{pairs.csv, scores.csv, summary.json, table1.md}\n";
+  return 0;
+}
+
 /// `sweep`: this process's share of the items (an MPI rank's, a --shard's, or all of them),
 /// then, once every item is finished, the merged sweep.csv and its figure.
 int sweep(const SweepOptions& o) {
@@ -215,16 +271,8 @@ int sweep(const SweepOptions& o) {
               << item.seed_index << "): " << status << " in " << mineloop::app::fixed(seconds, 1)
               << " s [" << ++finished << "/" << progress.to_run << "]" << std::endl;
   };
-  int code = 0;
-  try {
-    runSweepItems(spec, items, o.out_dir, split, o.jobs, progress);
-  } catch (const mineloop::InputError& e) {
-    std::cerr << "mineloop: error: " << who << e.what() << "\n";
-    code = 2;
-  } catch (const std::exception& e) {
-    std::cerr << "mineloop: internal error: " << who << e.what() << "\n";
-    code = 1;
-  }
+  int code =
+      rankExitCode(who, [&] { runSweepItems(spec, items, o.out_dir, split, o.jobs, progress); });
   code = mpi.maxOver(code);  // every rank has finished its share here
   if (code != 0) return code;
   if (mpi.rank() != 0) return 0;
@@ -248,7 +296,8 @@ int sweep(const SweepOptions& o) {
 int runAll(const Common& c) {
   using namespace mineloop::app;
   const Scenario scenario = loadScenarioFile(c.scenario, c.sets, c.checkedSeed());
-  RunAll run = runAllCommand(scenario, c.matchers, terminalProgress);
+  RunAll run = runAllCommand(scenario, c.matchers, terminalProgress,
+                             stagingDir(c.out_dir));
   run.files.commit(c.out_dir);
   const auto& s = run.summary;
   std::cout << "ran '" << scenario.name << "' (seed " << scenario.seed << "): " << s["observations"]
@@ -319,7 +368,7 @@ int main(int argc, char** argv) {
       ->add_option("--set", train_sets_overrides,
                    "Matcher setting: --set matcher.key=value (repeatable)")
       ->allow_extra_args(false);
-  std::string match_set, match_model, match_out;
+  std::string match_set, match_model, match_out, match_shard;
   CLI::App* cmd_match =
       app.add_subcommand("match", "Match every ordered pair of a data set with a trained model");
   cmd_match->add_option("dataset", match_set, "Data set directory (DIR or DIR/dataset)")
@@ -331,6 +380,9 @@ int main(int argc, char** argv) {
   std::string match_matcher;
   cmd_match->add_option("--matcher", match_matcher,
                         "Matcher the model must be of (default: whichever the model file says)");
+  cmd_match->add_option("--shard", match_shard,
+                        "Score only part i/N of the sources (under OUT/shards/); the part that "
+                        "completes the set merges them (mpirun -np N splits the same way)");
   SweepOptions sweep_opts;
   CLI::App* cmd_sweep = app.add_subcommand(
       "sweep", "Run a scenario over a grid of parameter values and seeds (MPI: mpirun -np N)");
@@ -445,11 +497,16 @@ int main(int argc, char** argv) {
     }
     if (*cmd_match) {
       std::string report;
-      const mineloop::app::OutputSet files =
-          mineloop::app::runMatchCommand(match_set, match_model, match_matcher, &report);
-      files.commit(match_out);
-      std::cout << report << "\nwrote " << match_out << "/{pairs.csv, summary.json, table1.md}\n";
-      return 0;
+      const mineloop::app::MpiWorld mpi;
+      if (mpi.size() == 1 && match_shard.empty()) {
+        const mineloop::app::OutputSet files =
+            mineloop::app::runMatchCommand(match_set, match_model, match_matcher, &report,
+                                           stagingDir(match_out));
+        files.commit(match_out);
+        std::cout << report << "\nwrote " << match_out << "/{pairs.csv, summary.json, table1.md}\n";
+        return 0;
+      }
+      return matchShard(mpi, match_set, match_model, match_matcher, match_shard, match_out);
     }
     if (*cmd_report) return report(report_dir);
     if (*cmd_grade) {

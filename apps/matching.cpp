@@ -29,7 +29,7 @@ void checkOrder(const matcher::ScoreRun& run, const Dataset& ds, const std::stri
   for (std::size_t i = 0; ok && i < n; ++i)
     for (std::size_t j = 0; ok && j < n; ++j) {
       if (i == j) continue;
-      ok = run.pairs[k].i == ds.nodes[i].id && run.pairs[k].j == ds.nodes[j].id;
+      ok = run.pairs.i(k) == ds.nodes[i].id && run.pairs.j(k) == ds.nodes[j].id;
       ++k;
     }
   if (!ok) throw std::logic_error("matcher " + name + " did not score every ordered pair in order");
@@ -52,10 +52,12 @@ TrainedMatcher trainMatcher(const std::string& kind, const matcher::ParamValues&
   const auto t0 = std::chrono::steady_clock::now();
   std::unique_ptr<matcher::Matcher> m = matcher::makeMatcher(kind, params);
   std::vector<matcher::LabelledNodes> labelled;
+  std::vector<std::vector<matcher::NodeRecord>> loaded(sets.size());  // of lazy sets
   nlohmann::json provenance = nlohmann::json::array();
-  for (const Dataset* ds : sets) {
+  for (std::size_t s = 0; s < sets.size(); ++s) {
+    const Dataset* ds = sets[s];
     if (!ds->truth.labelled) throw InputError(ds->source + ": no pairs_truth.csv to train on");
-    labelled.push_back({&ds->nodes, &ds->truth.correct});
+    labelled.push_back({&matcher::allRecords(*nodeSource(*ds), loaded[s]), &ds->truth.correct});
     provenance.push_back(ds->provenance);
   }
   m->train(labelled);
@@ -81,29 +83,30 @@ results::PairTruth pairTruth(const Dataset& ds) {
 }
 
 MatcherRun runMatcher(const matcher::Matcher& m, const Dataset& ds) {
+  const auto t0 = std::chrono::steady_clock::now();
+  matcher::ScoreRun scores = m.scoreAll(*nodeSource(ds));
+  return gradeScores(m, ds, std::move(scores), secondsSince(t0));
+}
+
+MatcherRun gradeScores(const matcher::Matcher& m, const Dataset& ds, matcher::ScoreRun scores,
+                       double seconds) {
   MatcherRun r;
   r.matcher = m.name();
   r.stages = m.stages();
-  const auto t0 = std::chrono::steady_clock::now();
-  r.scores = m.scoreAll(ds.nodes);
-  r.seconds = secondsSince(t0);
+  r.scores = std::move(scores);
+  r.seconds = seconds;
   r.observations = ds.nodes.size();
   checkOrder(r.scores, ds, r.matcher);
-  const auto& pairs = r.scores.pairs;
-  r.pairs_csv = results::pairsCsv(pairs, r.stages, m.features(),
-                                  ds.truth.labelled ? &ds.truth.correct : nullptr);
-  bool with_transform = false;
-  for (const matcher::PairScore& p : pairs) with_transform = with_transform || p.T_target_source;
-  r.scores_csv = results::scoresCsv(pairs, with_transform);
+  const matcher::PairScores& pairs = r.scores.pairs;
+  r.features = m.features();
+  if (ds.truth.labelled) r.correct = ds.truth.correct;
+  for (std::size_t k = 0; k < pairs.size() && !r.with_transform; ++k)
+    r.with_transform = pairs.hasTransform(k);
   // Grading: truth only from here on, of the pairs as scores.csv holds them (the transforms
   // through its Euler angles), so that `mineloop grade` of that file gives the same figures to
   // the last bit. An unlabelled set gets its funnel (every pair counted as not a match) only.
   const results::PairTruth truth = pairTruth(ds);
-  std::vector<matcher::PairScore> graded = pairs;
-  const results::ScoresFile written = results::parseScoresCsv(r.scores_csv, "scores.csv", truth.ids);
-  for (std::size_t k = 0; k < graded.size(); ++k)
-    graded[k].T_target_source = written.pairs[k].T_target_source;
-  const results::Grade g = results::gradePairs(graded, r.stages, truth);
+  const results::Grade g = results::gradePairs(pairs, r.stages, truth, true);
   if (ds.truth.labelled) {
     r.grade = g;
     r.summary = results::gradeJson(g);
@@ -112,6 +115,14 @@ MatcherRun runMatcher(const matcher::Matcher& m, const Dataset& ds) {
                  {"per_degree", results::perDegreeJson(g.per_degree)}};
   }
   return r;
+}
+
+void MatcherRun::writePairsCsv(std::ostream& out) const {
+  results::writePairsCsv(out, scores.pairs, stages, features, correct.empty() ? nullptr : &correct);
+}
+
+void MatcherRun::writeScoresCsv(std::ostream& out) const {
+  results::writeScoresCsv(out, scores.pairs, with_transform);
 }
 
 nlohmann::json MatcherRun::timing() const {
@@ -280,13 +291,19 @@ OutputSet runTrainCommand(const std::vector<std::string>& paths, const std::stri
 }
 
 OutputSet runMatchCommand(const std::string& dataset, const std::string& model_file,
-                          const std::string& kind, std::string* report) {
+                          const std::string& kind, std::string* report,
+                          const std::filesystem::path& spool) {
   const std::unique_ptr<matcher::Matcher> m =
       matcher::matcherFromModel(parseJson(readFile(model_file), model_file), model_file);
   if (!kind.empty() && kind != m->name())
     throw InputError(model_file + ": a model of \"" + m->name() + "\", not of --matcher " + kind);
-  const Dataset ds = loadDataset(dataset, false);
-  const MatcherRun run = runMatcher(*m, ds);
+  // Spooling: the clouds stay on disk until the matcher asks, the pair files go to disk.
+  const Dataset ds = loadDataset(dataset, false, !spool.empty());
+  return matchFiles(runMatcher(*m, ds), ds, model_file, report, spool);
+}
+
+OutputSet matchFiles(const MatcherRun& run, const Dataset& ds, const std::string& model_file,
+                     std::string* report, const std::filesystem::path& spool) {
   nlohmann::json summary = datasetSummary("mineloop.match/1", ds);
   summary["model"] = model_file;
   summary["matcher"] = run.matcher;
@@ -295,9 +312,9 @@ OutputSet runMatchCommand(const std::string& dataset, const std::string& model_f
   summary["matchers"][run.matcher]["model"] = run.summary;
   summary["timing_s"] = timingJson(run, 0.0);
   summary["timing_s"]["matchers"][run.matcher]["model"] = run.timing();
-  OutputSet files;
-  files.add("pairs.csv", run.pairs_csv);
-  files.add("scores.csv", run.scores_csv);
+  OutputSet files = spool.empty() ? OutputSet() : OutputSet(spool);
+  files.addWritten("pairs.csv", [&](std::ostream& out) { run.writePairsCsv(out); });
+  files.addWritten("scores.csv", [&](std::ostream& out) { run.writeScoresCsv(out); });
   files.add("summary.json", summary.dump(2) + "\n");
   if (run.matcher == "paper")
     files.add("table1.md", table1Markdown("Data set " + ds.source + ", model " + model_file + ".",

@@ -3,6 +3,7 @@
 /// model file, scoring a data set's ordered pairs, grading them when it is labelled, and the
 /// files of each (model.json, scores.csv, pairs.csv); the paper's Table 1; the `train`,
 /// `match` and `grade` commands.
+#include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -41,13 +42,22 @@ struct MatcherRun {
   double seconds = 0.0;                 ///< [s] wall of scoreAll
   std::size_t observations = 0;         ///< the queries
   std::optional<results::Grade> grade;  ///< labelled data sets only
-  std::string pairs_csv, scores_csv;
+  std::vector<matcher::FeatureDecl> features;  ///< the matcher's, pairs.csv's columns
+  std::vector<std::vector<char>> correct;      ///< the truth pairs.csv carries (none: unlabelled)
+  bool with_transform = false;                 ///< scores.csv has the transform columns
+  /// pairs.csv and scores.csv, written as they are staged: N^2 rows, gigabytes at a mine's size.
+  void writePairsCsv(std::ostream& out) const;
+  void writeScoresCsv(std::ostream& out) const;
   /// summary.json's entry: the grade's figures (reproducible; the wall time is in timing()).
   nlohmann::json summary;
   /// The wall time of scoring, per pair and per query [s] (summary.json's timing_s).
   nlohmann::json timing() const;
 };
 MatcherRun runMatcher(const matcher::Matcher& matcher, const Dataset& dataset);
+/// runMatcher's grading and files of pairs already scored (every ordered pair, in order);
+/// `seconds` [s] is the scoring's wall time.
+MatcherRun gradeScores(const matcher::Matcher& matcher, const Dataset& dataset,
+                       matcher::ScoreRun scores, double seconds);
 
 /// {train, <each step of the matcher>, match_total} [s].
 nlohmann::json timingJson(const MatcherRun& run, double train_seconds);
@@ -69,8 +79,14 @@ OutputSet runTrainCommand(const std::vector<std::string>& datasets, const std::s
 /// `mineloop match DATASET --model FILE [--matcher NAME]`: pairs.csv, scores.csv,
 /// summary.json, and for the paper table1.md. The model file says which matcher it is;
 /// `kind`, when not empty, must agree (InputError otherwise).
+/// With a `spool` directory (OutputSet), the data set's clouds are read when the matcher asks
+/// and the pair files are staged on disk.
 OutputSet runMatchCommand(const std::string& dataset, const std::string& model_file,
-                          const std::string& kind, std::string* report);
+                          const std::string& kind, std::string* report,
+                          const std::filesystem::path& spool = {});
+/// The files `match` writes of a graded run on `dataset` with `model_file`.
+OutputSet matchFiles(const MatcherRun& run, const Dataset& dataset, const std::string& model_file,
+                     std::string* report, const std::filesystem::path& spool = {});
 
 /// `mineloop grade DATASET --scores FILE.csv`: an outside program's scores graded exactly
 /// like a built-in matcher's (summary.json with the same keys).

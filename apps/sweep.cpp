@@ -290,7 +290,10 @@ void runSweepItems(const SweepSpec& spec, const std::vector<SweepItem>& items,
   }
   progress.to_run = static_cast<int>(todo.size());
   std::mutex report;
+  // `jobs` bounds the items in flight, not the threads each one uses: an item's own parallel
+  // stages (the sensor model, the matcher) run in an arena of every core.
   tbb::task_arena arena(jobs > 0 ? jobs : tbb::task_arena::automatic);
+  tbb::task_arena every_core;
   arena.execute([&] {
     tbb::parallel_for(std::size_t{0}, todo.size(), std::size_t{1}, [&](std::size_t k) {
       const SweepItem& item = *todo[k];
@@ -298,9 +301,16 @@ void runSweepItems(const SweepSpec& spec, const std::vector<SweepItem>& items,
       nlohmann::json summary;
       std::string status = "ok";
       try {
-        summary = runAllCommand(item.scenario, {}, [](const std::string&) {
-                    return robot::SurveyProgress{};
-                  }).summary;
+        // The item's scans are staged on disk beside its file, not in memory, and go with it.
+        const std::filesystem::path file = dir / itemName(item.index);
+        const std::filesystem::path spool =
+            file.parent_path() / ("." + file.filename().string() + ".staging");
+        every_core.execute([&] {
+          summary = runAllCommand(
+                        item.scenario, {},
+                        [](const std::string&) { return robot::SurveyProgress{}; }, spool)
+                        .summary;
+        });
       } catch (const std::exception& e) {
         // A pipeline that breaks is a result of the sweep; the message is deterministic.
         status = std::string("failed: ") + e.what();

@@ -1,6 +1,7 @@
 add_executable(mineloop_bench bench_worldgen.cpp bench_sensors.cpp bench_matcher.cpp
                bench_scancontext.cpp bench_matchers.cpp bench_pcl_baselines.cpp
-               bench_mapper.cpp bench_retrieval.cpp bench_bruceton_pairs.cpp)
+               bench_mapper.cpp bench_retrieval.cpp bench_bruceton_pairs.cpp
+               bench_pair_scores.cpp)
 target_link_libraries(mineloop_bench PRIVATE mineloop_app mineloop_warnings benchmark::benchmark
                       benchmark::benchmark_main nanoflann::nanoflann TBB::tbb
                       # The PCL baseline of bench_matcher.cpp, templates compiled in (trap 1).

@@ -49,7 +49,7 @@ void BM_BrucetonPairs_Paper(benchmark::State& state) {
     pairs = run.pairs.size();
     // Wall time of each step of the last run [s]: where the time goes.
     for (const auto& [step, seconds] : run.timing) state.counters[step] = seconds;
-    benchmark::DoNotOptimize(run.pairs.data());
+    benchmark::DoNotOptimize(run.pairs.size());
   }
   state.counters["observations"] = static_cast<double>(f.dataset.nodes.size());
   state.counters["pairs"] = static_cast<double>(pairs);

@@ -38,7 +38,7 @@ void BM_Matcher_PerQuery(benchmark::State& state, const std::string& kind) {
   for (auto _ : state) {
     const matcher::ScoreRun run = trained.matcher->scoreAll(ds.nodes);
     pairs += run.pairs.size();
-    benchmark::DoNotOptimize(run.pairs.data());
+    benchmark::DoNotOptimize(run.pairs.size());
   }
   const double n = static_cast<double>(ds.nodes.size());
   state.counters["observations"] = n;

@@ -109,7 +109,7 @@ void BM_PclBaseline(benchmark::State& state, const char* name) {
   int runs = 0;
   for (auto _ : state) {
     const matcher::ScoreRun r = m->scoreAll(v);
-    benchmark::DoNotOptimize(r.pairs.data());
+    benchmark::DoNotOptimize(r.pairs.size());
     for (const auto& [step, seconds] : r.timing) (step == "prepare" ? prepare : pairs) += seconds;
     ++runs;
   }

@@ -23,7 +23,7 @@ std::vector<std::tuple<int, int, double>> PairEvidence::entries() const {
   return out;
 }
 
-PairEvidence evidenceFromScores(const std::vector<matcher::PairScore>& pairs,
+PairEvidence evidenceFromScores(const matcher::PairScores& pairs,
                                 const matcher::Calibration& calibration,
                                 const std::unordered_map<int, int>& degree_of, double max_log_lr) {
   PairEvidence e;

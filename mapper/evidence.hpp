@@ -34,7 +34,7 @@ class PairEvidence {
 
 /// The evidence of every scored pair through the calibration; `degree_of` gives the detected
 /// degree of an observation id (the calibration may be per degree).
-PairEvidence evidenceFromScores(const std::vector<matcher::PairScore>& pairs,
+PairEvidence evidenceFromScores(const matcher::PairScores& pairs,
                                 const matcher::Calibration& calibration,
                                 const std::unordered_map<int, int>& degree_of, double max_log_lr);
 

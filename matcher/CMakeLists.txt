@@ -4,12 +4,15 @@ add_library(mineloop_matcher
   params.cpp             # declared parameters
   calibration.cpp        # a matcher's output as a likelihood ratio (for mappers)
   registry.cpp           # matchers by name
+  node_source.cpp        # observations read one at a time
+  pair_scores.cpp        # every pair's score, by column
   threshold_matcher.cpp  # the baselines' shared shape: degree gate, score, learnt threshold
   kdtree.cpp             # the closest-point k-d tree (nanoflann's splits, flat search)
   coherent_order.cpp     # the order its queries are made in (Morton)
   tricp.cpp              # trimmed ICP, 2D and 3D
   classifier.cpp         # Gaussian Phi and logistic regression
   retrieval.cpp          # retrieval before registration: radius signatures, k nearest
+  prepare.cpp            # a node made ready for matching (centred, cropped, k-d trees)
   compare.cpp            # CompareNodes (Fig. 3)
   training.cpp           # thresholds and classifiers per degree
   paper_model.cpp        # the paper's model.json

@@ -1,6 +1,7 @@
 #include "matcher/compare.hpp"
 
 #include "matcher/parallel.hpp"
+#include "matcher/strided.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -11,29 +12,7 @@
 #include <unordered_set>
 
 namespace mineloop::matcher {
-namespace {
 
-/// Every k-th element so that at most `cap` remain (all when cap is 0).
-template <typename T>
-std::vector<T> strided(const std::vector<T>& in, std::size_t cap) {
-  if (cap == 0 || in.size() <= cap) return in;
-  std::vector<T> out;
-  out.reserve(cap);
-  for (std::size_t k = 0; k < cap; ++k) out.push_back(in[k * in.size() / cap]);
-  return out;
-}
-
-/// A 2D cell's hash: the two cell indices mixed (splitmix64's finaliser on the second).
-struct CellHash {
-  std::size_t operator()(const std::pair<long long, long long>& c) const {
-    std::uint64_t h = static_cast<std::uint64_t>(c.second) + 0x9e3779b97f4a7c15ull;
-    h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ull;
-    h = (h ^ (h >> 27)) * 0x94d049bb133111ebull;
-    return static_cast<std::size_t>((h ^ (h >> 31)) ^ static_cast<std::uint64_t>(c.first));
-  }
-};
-
-}  // namespace
 
 const char* toString(Stage stage) {
   switch (stage) {
@@ -57,54 +36,6 @@ const char* errorName(int element) {
   static const char* const names[kErrorElements] = {"radius_diff", "mse2d", "mse3d",
                                                     "normal_angle"};
   return element >= 0 && element < kErrorElements ? names[element] : "unknown";
-}
-
-PreparedNode prepareNode(const NodeRecord& node, const PrepareSettings& s) {
-  PreparedNode out;
-  out.id = node.id;
-  out.degree = node.degree;
-  out.radius = node.radius;
-  // 2D: centred on the Voronoi node, cropped, one point per cell (first in scan order).
-  PointList<2> centred;
-  std::unordered_set<std::pair<long long, long long>, CellHash> seen;
-  seen.reserve(node.map2d.size());
-  for (const Eigen::Vector2d& p : node.map2d) {
-    const Eigen::Vector2d q = p - node.position;
-    if (!q.allFinite() || q.norm() > s.map2d_range) continue;
-    if (s.map2d_cell > 0.0) {
-      const std::pair<long long, long long> cell{std::llround(std::floor(q.x() / s.map2d_cell)),
-                                                 std::llround(std::floor(q.y() / s.map2d_cell))};
-      if (!seen.insert(cell).second) continue;
-    }
-    centred.push_back(q);
-  }
-  out.source2d = strided(centred, s.max_source2d);
-  out.order2d = coherentOrder<2>(out.source2d);
-  out.tree2d = KdTree<2>(std::move(centred));
-  // 3D: already in the node frame; cropped; normals kept beside their points.
-  PointList<3> points;
-  std::vector<Eigen::Vector3d> normals;
-  points.reserve(node.points3d.size());
-  normals.reserve(node.points3d.size());
-  for (std::size_t k = 0; k < node.points3d.size(); ++k) {
-    const Eigen::Vector3d& p = node.points3d[k];
-    if (!p.allFinite() || p.head<2>().norm() > s.scan3d_range) continue;
-    points.push_back(p);
-    normals.push_back(k < node.normals3d.size() ? node.normals3d[k] : Eigen::Vector3d::Zero());
-  }
-  out.source3d = strided(points, s.max_source3d);
-  out.order3d = coherentOrder<3>(out.source3d);
-  out.source_normals3d = strided(normals, s.max_source3d);
-  out.normals3d = std::move(normals);
-  out.tree3d = KdTree<3>(std::move(points));
-  return out;
-}
-
-std::vector<PreparedNode> prepareNodes(const std::vector<NodeRecord>& nodes,
-                                       const PrepareSettings& settings) {
-  std::vector<PreparedNode> out(nodes.size());
-  parallelFor(nodes.size(), [&](std::size_t k) { out[k] = prepareNode(nodes[k], settings); });
-  return out;
 }
 
 Alignment2d align2d(const PreparedNode& source, const PreparedNode& target,
@@ -150,7 +81,7 @@ Alignment2d align2d(const PreparedNode& source, const PreparedNode& target,
   return best;
 }
 
-Alignment3d align3d(const PreparedNode& source, const PreparedNode& target, const Rigid<2>& T2,
+Alignment3d align3d(const PreparedNode& source, const Target3d& target, const Rigid<2>& T2,
                     const MatchSettings& s) {
   Alignment3d out;
   // Seed: x, y and yaw of the 2D alignment; z, roll and pitch are left to TrICP (Sec. 3.3).
@@ -158,7 +89,7 @@ Alignment3d align3d(const PreparedNode& source, const PreparedNode& target, cons
   T_init.linear().topLeftCorner<2, 2>() = T2.linear();
   T_init.translation().head<2>() = T2.translation();
   Correspondences at_end;
-  out.icp = trimmedIcpReestimating<3>(source.source3d, target.tree3d, T_init, s.icp3d, s.max_outer,
+  out.icp = trimmedIcpReestimating<3>(source.source3d, target.tree, T_init, s.icp3d, s.max_outer,
                                       s.xi_tolerance, &at_end, &source.order3d);
   if (!out.icp.ok()) return out;
   out.ok = true;
@@ -170,7 +101,7 @@ Alignment3d align3d(const PreparedNode& source, const PreparedNode& target, cons
   const Eigen::Matrix3d R = out.icp.T_target_source.linear();
   for (std::size_t k = 0; k < K; ++k) {
     const Eigen::Vector3d a = R * source.source_normals3d[k],
-                          b = target.normals3d[at_end.target_index[k]];
+                          b = target.normals[at_end.target_index[k]];
     const double c = std::abs(a.dot(b)) / std::max(1e-12, a.norm() * b.norm());
     pairs[k] = {at_end.squared_distance[k], std::acos(std::min(1.0, c))};
   }
@@ -251,47 +182,109 @@ PairResult compareNodes(const PreparedNode& a, const PreparedNode& b, const Matc
   return r;
 }
 
-std::vector<PairResult> matchAll(const std::vector<PreparedNode>& nodes, const MatcherModel& model,
-                                 const MatchSettings& s, MatchTiming* timing,
-                                 const RetrievalSet* retrieval) {
+namespace {
+
+/// The 3D stage of matchAll, target by target: the pairs `in3d` (positions in `pairs`) grouped
+/// by target, each target made by `targets` once, in parallel over the targets.
+template <typename Run>
+void byTarget(const std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs,
+              const std::vector<std::size_t>& in3d, const Target3dLoader& targets, Run&& run) {
+  std::vector<std::size_t> order(in3d.size());
+  for (std::size_t m = 0; m < order.size(); ++m) order[m] = m;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return pairs[in3d[a]].second < pairs[in3d[b]].second;
+  });
+  std::vector<std::size_t> starts;  // first entry of `order` of each target
+  for (std::size_t m = 0; m < order.size(); ++m)
+    if (m == 0 || pairs[in3d[order[m]]].second != pairs[in3d[order[m - 1]]].second)
+      starts.push_back(m);
+  starts.push_back(order.size());
+  parallelFor(starts.size() - 1, [&](std::size_t g) {
+    const Target3d target = targets(pairs[in3d[order[starts[g]]]].second);
+    for (std::size_t m = starts[g]; m < starts[g + 1]; ++m) run(order[m], target);
+  });
+}
+
+}  // namespace
+
+void matchAll(const std::vector<PreparedNode>& nodes, const MatcherModel& model,
+              const MatchSettings& s, const PairSink& sink, MatchTiming* timing,
+              const RetrievalSet* retrieval, const Target3dLoader* targets,
+              std::size_t first_source, std::size_t last_source) {
   // Stage by stage, each in parallel over the pairs still in: the same values as
-  // compareNodes pair by pair, and a time per stage.
+  // compareNodes pair by pair, and a time per stage. Only the pairs that reach 2D are held;
+  // the others are given as their topological test is made again, in order.
   using Clock = std::chrono::steady_clock;
-  const std::size_t n = nodes.size();
-  std::vector<std::pair<std::size_t, std::size_t>> pairs;
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t j = 0; j < n; ++j)
-      if (i != j) pairs.emplace_back(i, j);
-  std::vector<PairResult> out(pairs.size());
-  std::vector<const DegreeModel*> models(pairs.size(), nullptr);
-  auto t0 = Clock::now();
-  std::vector<std::size_t> in2d, in3d;
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
-    models[k] = topological(nodes[pairs[k].first], nodes[pairs[k].second], model, out[k]);
-    if (models[k] && retrieval &&
-        !retrieval->kept(static_cast<int>(pairs[k].first), static_cast<int>(pairs[k].second))) {
-      out[k].stage = Stage::kRetrieval;
-      models[k] = nullptr;
+  const std::size_t n = nodes.size(), first = std::min(first_source, n),
+                    last = std::min(last_source, n);
+  auto gate = [&](std::size_t i, std::size_t j, PairResult& r) -> const DegreeModel* {
+    const DegreeModel* m = topological(nodes[i], nodes[j], model, r);
+    if (m && retrieval && !retrieval->kept(static_cast<int>(i), static_cast<int>(j))) {
+      r.stage = Stage::kRetrieval;
+      return nullptr;
     }
-    if (models[k]) in2d.push_back(k);
-  }
+    return m;
+  };
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;  // (i, j) of the pairs in 2D
+  std::vector<PairResult> out;                                 // their results
+  std::vector<const DegreeModel*> models;
+  auto t0 = Clock::now();
+  for (std::size_t i = first; i < last; ++i)
+    for (std::size_t j = 0; j < n; ++j) {
+      if (i == j) continue;
+      PairResult r;
+      if (const DegreeModel* m = gate(i, j, r)) {
+        pairs.emplace_back(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j));
+        out.push_back(r);
+        models.push_back(m);
+      }
+    }
   if (timing) timing->topological = secondsSince(t0);
   t0 = Clock::now();
   std::vector<Alignment2d> a2(pairs.size());
-  parallelFor(in2d.size(), [&](std::size_t m) {
-    const std::size_t k = in2d[m];
-    a2[k] = align2d(nodes[pairs[k].first], nodes[pairs[k].second], s);
+  parallelFor(pairs.size(), [&](std::size_t m) {
+    a2[m] = align2d(nodes[pairs[m].first], nodes[pairs[m].second], s);
   });
-  for (std::size_t k : in2d)
-    if (after2d(a2[k], *models[k], out[k])) in3d.push_back(k);
+  std::vector<std::size_t> in3d;  // positions in `pairs`
+  for (std::size_t m = 0; m < pairs.size(); ++m)
+    if (after2d(a2[m], *models[m], out[m])) in3d.push_back(m);
   if (timing) timing->mse2d = secondsSince(t0);
   t0 = Clock::now();
-  parallelFor(in3d.size(), [&](std::size_t m) {
-    const std::size_t k = in3d[m];
-    after3d(align3d(nodes[pairs[k].first], nodes[pairs[k].second], a2[k].icp.T_target_source, s),
-            *models[k], s, out[k]);
-  });
+  auto run3d = [&](std::size_t m, const Target3d& target) {
+    const std::size_t p = in3d[m];
+    after3d(align3d(nodes[pairs[p].first], target, a2[p].icp.T_target_source, s), *models[p], s,
+            out[p]);
+  };
+  if (targets)
+    byTarget(pairs, in3d, *targets, run3d);
+  else
+    parallelFor(in3d.size(), [&](std::size_t m) {
+      run3d(m, nodes[pairs[in3d[m]].second].target3d);
+    });
   if (timing) timing->classifier = secondsSince(t0);
+  std::size_t next = 0;  // the next pair in 2D
+  for (std::size_t i = first; i < last; ++i)
+    for (std::size_t j = 0; j < n; ++j) {
+      if (i == j) continue;
+      if (next < pairs.size() && pairs[next] == std::pair<std::uint32_t, std::uint32_t>(
+                                                    static_cast<std::uint32_t>(i),
+                                                    static_cast<std::uint32_t>(j))) {
+        sink(out[next++]);
+        continue;
+      }
+      PairResult r;
+      gate(i, j, r);
+      sink(r);
+    }
+}
+
+std::vector<PairResult> matchAll(const std::vector<PreparedNode>& nodes, const MatcherModel& model,
+                                 const MatchSettings& s, MatchTiming* timing,
+                                 const RetrievalSet* retrieval, const Target3dLoader* targets) {
+  std::vector<PairResult> out;
+  out.reserve(nodes.size() * (nodes.empty() ? 0 : nodes.size() - 1));
+  matchAll(nodes, model, s, [&](const PairResult& r) { out.push_back(r); }, timing, retrieval,
+           targets);
   return out;
 }
 

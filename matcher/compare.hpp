@@ -4,6 +4,7 @@
 /// with the outer xi loop, the error vector, and the per-degree classifier.
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <optional>
 #include <vector>
@@ -32,6 +33,14 @@ struct PrepareSettings {
   std::size_t max_source3d = 1000;  ///< 3D points used as TrICP source (evenly strided)
 };
 
+/// A node as the target of 3D alignments: every 3D point within scan3d_range in a k-d tree,
+/// with its normal. Most of a prepared node's memory, so matchAll can make it only for the
+/// nodes a pair reaches 3D with, one at a time.
+struct Target3d {
+  KdTree<3> tree{{}};
+  std::vector<Eigen::Vector3d> normals;  ///< of tree's points
+};
+
 /// A node ready for matching: centred on its Voronoi node, k-d trees built once (Sec. 3.2:
 /// the node positions give the initial alignment in position).
 struct PreparedNode {
@@ -42,14 +51,16 @@ struct PreparedNode {
   KdTree<2> tree2d{{}};   ///< centred 2D points, the TrICP target
   PointList<3> source3d;
   std::vector<Eigen::Vector3d> source_normals3d;
-  KdTree<3> tree3d{{}};
-  std::vector<Eigen::Vector3d> normals3d;  ///< of tree3d's points
+  Target3d target3d;  ///< empty when prepared without it
   /// coherentOrder of source2d and source3d: the order TrICP queries them in, once per node
   /// rather than once per alignment.
   std::vector<std::uint32_t> order2d, order3d;
 };
 
-PreparedNode prepareNode(const NodeRecord& node, const PrepareSettings& settings = {});
+/// With `with_target3d` false, target3d is left empty (prepareTarget3d makes it).
+PreparedNode prepareNode(const NodeRecord& node, const PrepareSettings& settings = {},
+                         bool with_target3d = true);
+Target3d prepareTarget3d(const NodeRecord& node, const PrepareSettings& settings = {});
 /// prepareNode of every node, in parallel.
 std::vector<PreparedNode> prepareNodes(const std::vector<NodeRecord>& nodes,
                                        const PrepareSettings& settings = {});
@@ -89,8 +100,12 @@ Alignment2d align2d(const PreparedNode& source, const PreparedNode& target,
                     const MatchSettings& settings);
 
 /// 3D TrICP seeded with the 2D alignment's x, y and yaw, with the outer xi loop.
-Alignment3d align3d(const PreparedNode& source, const PreparedNode& target,
+Alignment3d align3d(const PreparedNode& source, const Target3d& target,
                     const Rigid<2>& T_target_source_2d, const MatchSettings& settings);
+inline Alignment3d align3d(const PreparedNode& source, const PreparedNode& target,
+                           const Rigid<2>& T_target_source_2d, const MatchSettings& settings) {
+  return align3d(source, target.target3d, T_target_source_2d, settings);
+}
 
 /// Thresholds and classifier for one node degree, learnt from training data.
 struct DegreeModel {
@@ -132,12 +147,27 @@ struct MatchTiming {
   double classifier = 0.0;   ///< 3D alignments, error vectors and the classifier
 };
 
+/// The 3D target of the node at a position of matchAll's `nodes`, made on demand.
+using Target3dLoader = std::function<Target3d(std::size_t position)>;
+/// Takes matchAll's results one pair at a time, in order.
+using PairSink = std::function<void(const PairResult&)>;
+
 /// Every ordered pair (i != j) of `nodes`, stage by stage, each stage in parallel (TBB) over
 /// the pairs still in; the same results as compareNodes pair by pair, whatever the number of
 /// threads. Order: i major, j minor. With `retrieval` (by position in `nodes`), a pair that
-/// passes the radius test but is not kept stops at Stage::kRetrieval.
+/// passes the radius test but is not kept stops at Stage::kRetrieval. With `targets`, the
+/// nodes are prepared without their 3D targets: the 3D stage runs target by target, each
+/// target made once and dropped when its pairs are done.
 std::vector<PairResult> matchAll(const std::vector<PreparedNode>& nodes, const MatcherModel& model,
                                  const MatchSettings& settings, MatchTiming* timing = nullptr,
-                                 const RetrievalSet* retrieval = nullptr);
+                                 const RetrievalSet* retrieval = nullptr,
+                                 const Target3dLoader* targets = nullptr);
+/// The same, each result given to `sink` as it is final, none held beyond the pairs in 2D;
+/// only the pairs whose source is at a position in [first_source, last_source).
+void matchAll(const std::vector<PreparedNode>& nodes, const MatcherModel& model,
+              const MatchSettings& settings, const PairSink& sink, MatchTiming* timing = nullptr,
+              const RetrievalSet* retrieval = nullptr, const Target3dLoader* targets = nullptr,
+              std::size_t first_source = 0,
+              std::size_t last_source = static_cast<std::size_t>(-1));
 
 }  // namespace mineloop::matcher

@@ -244,19 +244,20 @@ std::vector<FeatureDecl> FpfhRansacMatcher::features() const {
 
 namespace {
 
-/// Every ordered pair in run.pairs' slots (i major): unequal degree not compared (stage 0),
+/// Every ordered pair in its slot of `pairs` (i major): unequal degree not compared (stage 0),
 /// the others stage 1, score 0 until scored. Returns the (i, j) to score, target-major.
 std::vector<std::pair<std::size_t, std::size_t>> layOut(const std::vector<NodeRecord>& nodes,
                                                         const std::vector<PreparedNode>& prepared,
-                                                        int randomness, ScoreRun& run) {
+                                                        int randomness,
+                                                        std::vector<PairScore>& pairs) {
   const std::size_t n = nodes.size();
   const double none = std::numeric_limits<double>::quiet_NaN();
-  run.pairs.resize(n > 1 ? n * (n - 1) : 0);
+  pairs.resize(n > 1 ? n * (n - 1) : 0);
   std::vector<std::pair<std::size_t, std::size_t>> compared;
   for (std::size_t j = 0; j < n; ++j) {
     for (std::size_t i = 0; i < n; ++i) {
       if (i == j) continue;
-      PairScore& p = run.pairs[slotOf(n, i, j)];
+      PairScore& p = pairs[slotOf(n, i, j)];
       p.i = nodes[i].id;
       p.j = nodes[j].id;
       const bool same = nodes[i].degree == nodes[j].degree;
@@ -298,7 +299,8 @@ ScoreRun FpfhRansacMatcher::scorePairs(const std::vector<NodeRecord>& nodes) con
   parallelFor(nodes.size(), [&](std::size_t k) { prepared[k] = prepare(nodes[k], s); });
   run.timing.emplace_back("prepare", secondsSince(t0));
   const auto t1 = std::chrono::steady_clock::now();
-  const auto compared = layOut(nodes, prepared, s.randomness, run);
+  std::vector<PairScore> pairs;
+  const auto compared = layOut(nodes, prepared, s.randomness, pairs);
   const std::vector<Hypothesis> hypotheses = ransacAll(compared, nodes, prepared, s);
   // The refinement is deterministic: in parallel, each task writing its own pair.
   parallelFor(compared.size(), [&](std::size_t k) {
@@ -306,8 +308,9 @@ ScoreRun FpfhRansacMatcher::scorePairs(const std::vector<NodeRecord>& nodes) con
     const Hypothesis& h = hypotheses[k];
     const Eigen::Matrix4f T =
         h.converged ? refined(prepared[i], prepared[j], h, s) : h.T_target_source;
-    fill(h, T, prepared[i].source->size(), run.pairs[slotOf(nodes.size(), i, j)]);
+    fill(h, T, prepared[i].source->size(), pairs[slotOf(nodes.size(), i, j)]);
   });
+  run.pairs = PairScores(pairs);
   run.timing.emplace_back("pairs", secondsSince(t1));
   return run;
 }

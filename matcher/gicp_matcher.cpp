@@ -189,6 +189,7 @@ ScoreRun GicpMatcher::scorePairs(const std::vector<NodeRecord>& nodes) const {
   const double none = std::numeric_limits<double>::quiet_NaN();
   std::vector<std::pair<std::size_t, std::size_t>> compared;  // (i, j) of each compared slot
   std::vector<std::size_t> slots;
+  std::vector<PairScore> pairs;
   for (std::size_t i = 0; i < nodes.size(); ++i) {
     for (std::size_t j = 0; j < nodes.size(); ++j) {
       if (i == j) continue;
@@ -199,14 +200,15 @@ ScoreRun GicpMatcher::scorePairs(const std::vector<NodeRecord>& nodes) const {
       p.features.assign(4, none);
       if (nodes[i].degree == nodes[j].degree) {
         compared.emplace_back(i, j);
-        slots.push_back(run.pairs.size());
+        slots.push_back(pairs.size());
       }
-      run.pairs.push_back(std::move(p));
+      pairs.push_back(std::move(p));
     }
   }
   parallelFor(compared.size(), [&](std::size_t k) {
-    scorePair(prepared[compared[k].first], prepared[compared[k].second], s, run.pairs[slots[k]]);
+    scorePair(prepared[compared[k].first], prepared[compared[k].second], s, pairs[slots[k]]);
   });
+  run.pairs = PairScores(pairs);
   run.timing.emplace_back("pairs", secondsSince(t1));
   return run;
 }

@@ -12,6 +12,8 @@
 
 #include "matcher/calibration.hpp"
 #include "matcher/node.hpp"
+#include "matcher/node_source.hpp"
+#include "matcher/pair_scores.hpp"
 #include "matcher/params.hpp"
 
 namespace mineloop::matcher {
@@ -21,19 +23,6 @@ struct FeatureDecl {
   std::string name;                 ///< column name, unit in it (e.g. "radius_diff_m")
   int digits = 6;                   ///< decimals written
   std::vector<std::string> labels;  ///< non-empty: the value indexes these (NaN: empty field)
-};
-
-/// One ordered pair (source i, target j) as a matcher scored it.
-struct PairScore {
-  int i = 0, j = 0;       ///< observation ids (source, target)
-  double score = 0.0;     ///< higher: more alike
-  bool accepted = false;  ///< a match at the matcher's operating point
-  /// Index into Matcher::stages() of the stage that stopped the pair; stages().size() when it
-  /// passed every stage (for the built-in matchers: exactly the accepted pairs).
-  int stage = 0;
-  /// Estimated target node frame from source node frame (p_target = T * p_source), if any.
-  std::optional<Eigen::Isometry3d> T_target_source;
-  std::vector<double> features;  ///< Matcher::features()' order
 };
 
 /// One training set: observations and the truth of each ordered pair, correct[i][j] by
@@ -46,8 +35,15 @@ struct LabelledNodes {
 /// Everything scoreAll gives: every ordered pair (i != j by position, i major, j minor), and
 /// the wall time of each of its steps [s] (not reproducible; kept apart from the scores).
 struct ScoreRun {
-  std::vector<PairScore> pairs;
+  PairScores pairs;
   std::vector<std::pair<std::string, double>> timing;
+};
+
+/// Source positions [first, last) of a data set: the part of its pairs one process of a
+/// split run scores (last past the end: to the end).
+struct SourceRange {
+  std::size_t first = 0;
+  std::size_t last = static_cast<std::size_t>(-1);
 };
 
 class Matcher {
@@ -63,8 +59,17 @@ class Matcher {
   virtual nlohmann::json modelJson() const = 0;
   /// Reads what modelJson writes; InputError naming `source` and the field when it is wrong.
   virtual void loadModel(const nlohmann::json& model, const std::string& source) = 0;
-  /// Scores every ordered pair; the same bytes whatever the number of threads.
-  virtual ScoreRun scoreAll(const std::vector<NodeRecord>& nodes) const = 0;
+  /// Scores every ordered pair; the same bytes whatever the number of threads. A matcher may
+  /// load each record more than once, or hold few at a time.
+  virtual ScoreRun scoreAll(const NodeSource& nodes) const = 0;
+  /// scoreAll of records in memory.
+  ScoreRun scoreAll(const std::vector<NodeRecord>& nodes) const {
+    return scoreAll(NodeVector(nodes));
+  }
+  /// The pairs whose source is in `sources` (i major, j minor): the parts of a split run,
+  /// concatenated in order, are scoreAll's pairs, bit for bit. The default scores every pair
+  /// and keeps the part; a matcher whose pairs are independent scores only its part.
+  virtual ScoreRun scoreSources(const NodeSource& nodes, SourceRange sources) const;
   /// What the trained model's outputs mean as evidence for a mapper (calibration.hpp), from
   /// what train() saw and kept in the model; no degrees before training.
   virtual Calibration calibration() const = 0;

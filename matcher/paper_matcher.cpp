@@ -1,5 +1,8 @@
 #include "matcher/paper_matcher.hpp"
 
+#include "matcher/parallel.hpp"
+
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -154,23 +157,50 @@ void PaperMatcher::loadModel(const nlohmann::json& model, const std::string& sou
   model_json_ = model;
 }
 
-ScoreRun PaperMatcher::scoreAll(const std::vector<NodeRecord>& records) const {
+ScoreRun PaperMatcher::scoreSources(const NodeSource& source, SourceRange sources) const {
+  // Each record is loaded twice at most: once to prepare its node (without the 3D target) and
+  // its retrieval signature, once more as a 3D target if a pair reaches 3D with it. So only
+  // the light part of every node is resident at once, whatever the size of the mine.
   ScoreRun run;
-  const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<PreparedNode> nodes = prepareNodes(records, model_.config.prepare);
-  const double prepare = secondsSince(t0);
+  const PrepareSettings& prepare_settings = model_.config.prepare;
+  const std::vector<NodeRecord>* resident = source.resident();
+  auto withRecord = [&](std::size_t k, const auto& f) {
+    if (resident) return f((*resident)[k]);
+    return f(source.load(k));
+  };
   const bool retrieval = retrievalOn();
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<PreparedNode> nodes(source.size());
+  std::vector<Eigen::VectorXd> signatures(retrieval ? source.size() : 0);
+  parallelFor(source.size(), [&](std::size_t k) {
+    withRecord(k, [&](const NodeRecord& r) {
+      nodes[k] = prepareNode(r, prepare_settings, false);
+      if (retrieval) signatures[k] = radiusSignature(r, model_.config.retrieval);
+      return 0;
+    });
+  });
+  const double prepare = secondsSince(t0);
   const auto t1 = std::chrono::steady_clock::now();
   std::optional<RetrievalSet> kept;
-  if (retrieval) kept = retrieveNodes(records, model_.config.retrieval);
-  const double retrieve = secondsSince(t1);
+  if (retrieval) {
+    std::vector<int> degrees;
+    for (const PreparedNode& p : nodes) degrees.push_back(p.degree);
+    kept = retrieve(signatures, degrees, model_.config.retrieval.k);
+  }
+  const double retrieve_s = secondsSince(t1);
+  const Target3dLoader targets = [&](std::size_t k) {
+    return withRecord(k, [&](const NodeRecord& r) { return prepareTarget3d(r, prepare_settings); });
+  };
   MatchTiming timing;
-  const std::vector<PairResult> pairs =
-      matchAll(nodes, model_.model, model_.config.match, &timing, kept ? &*kept : nullptr);
-  run.pairs.reserve(pairs.size());
-  for (const PairResult& p : pairs) run.pairs.push_back(toPairScore(p, retrieval));
+  const std::size_t first = std::min(sources.first, nodes.size()),
+                    last = std::max(first, std::min(sources.last, nodes.size()));
+  run.pairs.reserve((last - first) * (nodes.empty() ? 0 : nodes.size() - 1), features().size());
+  matchAll(
+      nodes, model_.model, model_.config.match,
+      [&](const PairResult& p) { run.pairs.push_back(toPairScore(p, retrieval)); }, &timing,
+      kept ? &*kept : nullptr, &targets, first, last);
   run.timing = {{"prepare", prepare}, {"degree_radius", timing.topological}};
-  if (retrieval) run.timing.emplace_back("retrieval", retrieve);
+  if (retrieval) run.timing.emplace_back("retrieval", retrieve_s);
   run.timing.insert(run.timing.end(), {{"mse2d", timing.mse2d}, {"classifier", timing.classifier}});
   return run;
 }

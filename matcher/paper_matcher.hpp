@@ -16,7 +16,10 @@ class PaperMatcher : public Matcher {
   void train(const std::vector<LabelledNodes>& sets) override;
   nlohmann::json modelJson() const override { return model_json_; }
   void loadModel(const nlohmann::json& model, const std::string& source) override;
-  ScoreRun scoreAll(const std::vector<NodeRecord>& nodes) const override;
+  using Matcher::scoreAll;
+  ScoreRun scoreAll(const NodeSource& nodes) const override { return scoreSources(nodes, {}); }
+  /// Every node is prepared (any may be a target), only the part's pairs are compared.
+  ScoreRun scoreSources(const NodeSource& nodes, SourceRange sources) const override;
   /// From the counts training saw per degree (model.json "degrees"): pairs stopped by the
   /// radius and the 2D MSE thresholds, and the classifier's posterior at the weighted base
   /// rate it was fitted at, w c / (w c + n - c) (positive_weight w, Sec. 4.5).

@@ -1,5 +1,7 @@
 #include "matcher/registry.hpp"
 
+#include <algorithm>
+
 #include "common/error.hpp"
 #include "matcher/paper_matcher.hpp"
 #include "matcher/radius_only.hpp"
@@ -10,6 +12,18 @@ namespace mineloop::matcher {
 MatcherInfo scanContextInfo();
 MatcherInfo gicpInfo();
 MatcherInfo fpfhRansacInfo();
+
+ScoreRun Matcher::scoreSources(const NodeSource& nodes, SourceRange sources) const {
+  ScoreRun all = scoreAll(nodes);
+  const std::size_t n = nodes.size(), per = n > 0 ? n - 1 : 0;
+  const std::size_t first = std::min(sources.first, n), last = std::min(sources.last, n);
+  ScoreRun part;
+  part.timing = std::move(all.timing);
+  if (last <= first) return part;
+  part.pairs.reserve((last - first) * per);
+  for (std::size_t k = first * per; k < last * per; ++k) part.pairs.push_back(all.pairs[k]);
+  return part;
+}
 
 std::string stageName(const std::vector<std::string>& stages, int stage) {
   return stage >= 0 && stage < static_cast<int>(stages.size()) ? stages[stage] : "accepted";

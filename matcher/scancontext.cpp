@@ -173,11 +173,12 @@ ScoreRun ScanContextMatcher::scorePairs(const std::vector<NodeRecord>& nodes) co
   ScoreRun run;
   run.timing.emplace_back("descriptor", secondsSince(t0));
   t0 = std::chrono::steady_clock::now();
-  run.pairs.resize(n * (n > 0 ? n - 1 : 0));  // i major, j minor, j != i
-  parallelFor(run.pairs.size(), [&](std::size_t k) {
+  std::vector<PairScore> pairs(n * (n > 0 ? n - 1 : 0));  // i major, j minor, j != i
+  parallelFor(pairs.size(), [&](std::size_t k) {
     const std::size_t i = k / (n - 1), r = k % (n - 1), j = r < i ? r : r + 1;
-    run.pairs[k] = scorePair(nodes[i], nodes[j], desc[i], desc[j]);
+    pairs[k] = scorePair(nodes[i], nodes[j], desc[i], desc[j]);
   });
+  run.pairs = PairScores(pairs);
   run.timing.emplace_back("pairs", secondsSince(t0));
   return run;
 }

@@ -111,12 +111,13 @@ void ThresholdMatcher::loadModel(const nlohmann::json& m, const std::string& sou
                      : Calibration{};
 }
 
-ScoreRun ThresholdMatcher::scoreAll(const std::vector<NodeRecord>& nodes) const {
-  ScoreRun run = scorePairs(nodes);
-  for (PairScore& p : run.pairs) {
-    if (p.stage == 0) continue;
-    p.accepted = p.score >= threshold_;
-    p.stage = p.accepted ? 2 : 1;
+ScoreRun ThresholdMatcher::scoreAll(const NodeSource& source) const {
+  std::vector<NodeRecord> storage;
+  ScoreRun run = scorePairs(allRecords(source, storage));
+  for (std::size_t k = 0; k < run.pairs.size(); ++k) {
+    if (run.pairs.stage(k) == 0) continue;
+    const bool accepted = run.pairs.score(k) >= threshold_;
+    run.pairs.setDecision(k, accepted, accepted ? 2 : 1);
   }
   return run;
 }

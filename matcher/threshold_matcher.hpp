@@ -26,7 +26,8 @@ class ThresholdMatcher : public Matcher {
   void train(const std::vector<LabelledNodes>& sets) override;
   nlohmann::json modelJson() const override;
   void loadModel(const nlohmann::json& model, const std::string& source) override;
-  ScoreRun scoreAll(const std::vector<NodeRecord>& nodes) const override;
+  using Matcher::scoreAll;
+  ScoreRun scoreAll(const NodeSource& nodes) const override;
   Calibration calibration() const override { return calibration_; }
 
   double threshold() const { return threshold_; }

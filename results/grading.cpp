@@ -5,6 +5,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "results/pair_files.hpp"
+
 namespace mineloop::results {
 namespace {
 
@@ -55,51 +57,58 @@ Eigen::Isometry3d trueTransform(const PairTruth& truth, std::size_t i, std::size
   return truth.T_world_node.at(j).inverse(Eigen::Isometry) * truth.T_world_node.at(i);
 }
 
-Funnel funnelOf(const std::vector<matcher::PairScore>& pairs,
-                const std::vector<std::string>& stages, const std::vector<bool>& labels) {
+Funnel funnelOf(const std::vector<int>& stopped, const std::vector<std::string>& stages,
+                const std::vector<bool>& labels) {
   Funnel f(stages.size() + 1);
   f[0].stage = "original";
   for (std::size_t r = 0; r < stages.size(); ++r) f[r + 1].stage = stages[r];
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
+  for (std::size_t k = 0; k < stopped.size(); ++k) {
     // A pair that stopped at stage s remains after the rows 0..s (row r is stage r - 1).
-    const int last = std::min<int>(pairs[k].stage, static_cast<int>(stages.size()));
+    const int last = std::min<int>(stopped[k], static_cast<int>(stages.size()));
     for (int r = 0; r <= last; ++r) (labels[k] ? f[r].correct : f[r].incorrect)++;
   }
   return f;
 }
 
-Grade gradePairs(const std::vector<matcher::PairScore>& pairs,
-                 const std::vector<std::string>& stages, const PairTruth& t) {
+Grade gradePairs(const matcher::PairScores& pairs, const std::vector<std::string>& stages,
+                 const PairTruth& t, bool transforms_as_written) {
   const std::size_t n = t.ids.size();
   std::map<int, std::size_t> pos;
   for (std::size_t k = 0; k < n; ++k) pos[t.ids[k]] = k;
   Grade g;
   std::vector<double> scores;
   std::vector<bool> labels;
+  std::vector<int> stopped;
+  scores.reserve(pairs.size());
+  stopped.reserve(pairs.size());
   std::vector<std::vector<double>> by_query(n, std::vector<double>(n, -INFINITY));
-  std::map<int, std::pair<std::vector<matcher::PairScore>, std::vector<bool>>> by_degree;
+  std::map<int, std::pair<std::vector<int>, std::vector<bool>>> by_degree;
   std::vector<double> dt, dr;
-  for (const matcher::PairScore& p : pairs) {
-    const std::size_t i = pos.at(p.i), j = pos.at(p.j);
-    const bool truth = t.correct[i][j] != 0;
-    scores.push_back(p.score);
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const std::size_t i = pos.at(pairs.i(k)), j = pos.at(pairs.j(k));
+    const bool truth = t.correct[i][j] != 0, accepted = pairs.accepted(k);
+    scores.push_back(pairs.score(k));
     labels.push_back(truth);
-    by_query[i][j] = p.score;
+    stopped.push_back(pairs.stage(k));
+    by_query[i][j] = pairs.score(k);
     auto& d = by_degree[t.degree.at(i)];
-    d.first.push_back(p);
+    d.first.push_back(pairs.stage(k));
     d.second.push_back(truth);
     OperatingPoint& o = g.operating_point;
-    (p.accepted ? (truth ? o.tp : o.fp) : (truth ? o.fn : o.tn))++;
-    if (p.accepted && truth && p.T_target_source && !t.T_world_node.empty()) {
+    (accepted ? (truth ? o.tp : o.fp) : (truth ? o.fn : o.tn))++;
+    if (accepted && truth && pairs.hasTransform(k) && !t.T_world_node.empty()) {
       // Where the source node lands in the target's frame, against where it is; the angle of
       // R_true^T R_estimated.
+      const Eigen::Isometry3d T = transforms_as_written
+                                      ? asWrittenInScores(*pairs[k].T_target_source)
+                                      : *pairs[k].T_target_source;
       const Eigen::Isometry3d T_true = trueTransform(t, i, j);
-      dt.push_back((p.T_target_source->translation() - T_true.translation()).norm());
-      const Eigen::Matrix3d R = T_true.linear().transpose() * p.T_target_source->linear();
+      dt.push_back((T.translation() - T_true.translation()).norm());
+      const Eigen::Matrix3d R = T_true.linear().transpose() * T.linear();
       dr.push_back(Eigen::AngleAxisd(R).angle() * 180.0 / std::numbers::pi);
     }
   }
-  g.funnel = funnelOf(pairs, stages, labels);
+  g.funnel = funnelOf(stopped, stages, labels);
   for (const auto& [degree, d] : by_degree) g.per_degree[degree] = funnelOf(d.first, stages, d.second);
   g.curves = rankingCurves(scores, labels);
   prFigures(g.curves, g);

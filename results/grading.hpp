@@ -55,12 +55,15 @@ struct Grade {
 };
 
 /// Grades `pairs` (each ordered pair of `truth.ids` exactly once, any order; the caller has
-/// checked that) against the truth. `stages` names the matcher's cascade (funnel rows).
-Grade gradePairs(const std::vector<matcher::PairScore>& pairs,
-                 const std::vector<std::string>& stages, const PairTruth& truth);
+/// checked that) against the truth. `stages` names the matcher's cascade (funnel rows). With
+/// `transforms_as_written`, each transform is graded as scores.csv holds it
+/// (asWrittenInScores), so that grading that file gives the same figures to the last bit.
+Grade gradePairs(const matcher::PairScores& pairs, const std::vector<std::string>& stages,
+                 const PairTruth& truth, bool transforms_as_written = false);
 
-/// The funnel of `pairs`: "original", then the pairs remaining after each stage.
-Funnel funnelOf(const std::vector<matcher::PairScore>& pairs,
-                const std::vector<std::string>& stages, const std::vector<bool>& labels);
+/// The funnel of pairs that stopped at `stopped` (stage indices, one per pair): "original",
+/// then the pairs remaining after each stage.
+Funnel funnelOf(const std::vector<int>& stopped, const std::vector<std::string>& stages,
+                const std::vector<bool>& labels);
 
 }  // namespace mineloop::results

@@ -55,8 +55,7 @@ const std::vector<std::string>& transformColumns() {
   return c;
 }
 
-std::string scoresCsv(const std::vector<matcher::PairScore>& pairs, bool with_transform) {
-  std::ostringstream csv;
+void writeScoresCsv(std::ostream& csv, const matcher::PairScores& pairs, bool with_transform) {
   csv << "i,j,score,accepted";
   if (with_transform)
     for (const std::string& c : transformColumns()) csv << ',' << c;
@@ -74,7 +73,19 @@ std::string scoresCsv(const std::vector<matcher::PairScore>& pairs, bool with_tr
     }
     csv << '\n';
   }
+}
+
+std::string scoresCsv(const matcher::PairScores& pairs, bool with_transform) {
+  std::ostringstream csv;
+  writeScoresCsv(csv, pairs, with_transform);
   return csv.str();
+}
+
+Eigen::Isometry3d asWrittenInScores(const Eigen::Isometry3d& T) {
+  // exact() writes the shortest text that reads back as the same double.
+  const Eigen::Vector3d t = T.translation();
+  const Eigen::Vector3d a = rpy(T.linear());
+  return poseFromXyzRpy(t.x(), t.y(), t.z(), a.x(), a.y(), a.z());
 }
 
 std::string pairsCsvHeader(const std::vector<matcher::FeatureDecl>& features) {
@@ -84,11 +95,10 @@ std::string pairsCsvHeader(const std::vector<matcher::FeatureDecl>& features) {
   return h;
 }
 
-std::string pairsCsv(const std::vector<matcher::PairScore>& pairs,
-                     const std::vector<std::string>& stages,
-                     const std::vector<matcher::FeatureDecl>& features,
-                     const std::vector<std::vector<char>>* correct) {
-  std::ostringstream csv;
+void writePairsCsv(std::ostream& csv, const matcher::PairScores& pairs,
+                   const std::vector<std::string>& stages,
+                   const std::vector<matcher::FeatureDecl>& features,
+                   const std::vector<std::vector<char>>* correct) {
   csv << pairsCsvHeader(features) << '\n';
   const std::size_t n = correct ? correct->size() : 0;
   std::size_t k = 0;
@@ -117,6 +127,13 @@ std::string pairsCsv(const std::vector<matcher::PairScore>& pairs,
     }
     csv << '\n';
   }
+}
+
+std::string pairsCsv(const matcher::PairScores& pairs, const std::vector<std::string>& stages,
+                     const std::vector<matcher::FeatureDecl>& features,
+                     const std::vector<std::vector<char>>* correct) {
+  std::ostringstream csv;
+  writePairsCsv(csv, pairs, stages, features, correct);
   return csv.str();
 }
 

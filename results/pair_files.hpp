@@ -4,6 +4,7 @@
 ///   i,j,score[,accepted][,x,y,z,roll,pitch,yaw]; `mineloop grade` reads it.
 /// - pairs.csv, a matcher's own table: i,j,truth,stage, its named features, then the
 ///   transform (target node frame from source node frame: x, y, z [m], roll, pitch, yaw [rad]).
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -22,7 +23,11 @@ const std::vector<std::string>& transformColumns();
 
 /// scores.csv of `pairs` (full precision: reading it back gives the same doubles), with the
 /// accepted column, and the transform columns when `with_transform`.
-std::string scoresCsv(const std::vector<matcher::PairScore>& pairs, bool with_transform);
+void writeScoresCsv(std::ostream& out, const matcher::PairScores& pairs, bool with_transform);
+std::string scoresCsv(const matcher::PairScores& pairs, bool with_transform);
+
+/// A transform as parseScoresCsv reads it back from scoresCsv: the same bits, without the file.
+Eigen::Isometry3d asWrittenInScores(const Eigen::Isometry3d& T_target_source);
 
 struct ScoresFile {
   std::vector<matcher::PairScore> pairs;  ///< stage 1 when accepted, 0 when not
@@ -42,8 +47,11 @@ std::string pairsCsvHeader(const std::vector<matcher::FeatureDecl>& features);
 
 /// pairs.csv: truth from `correct` ([i][j] by position, in the order of `pairs`: i major, j
 /// minor), empty when it is null (an unlabelled data set).
-std::string pairsCsv(const std::vector<matcher::PairScore>& pairs,
-                     const std::vector<std::string>& stages,
+void writePairsCsv(std::ostream& out, const matcher::PairScores& pairs,
+                   const std::vector<std::string>& stages,
+                   const std::vector<matcher::FeatureDecl>& features,
+                   const std::vector<std::vector<char>>* correct);
+std::string pairsCsv(const matcher::PairScores& pairs, const std::vector<std::string>& stages,
                      const std::vector<matcher::FeatureDecl>& features,
                      const std::vector<std::vector<char>>* correct);
 

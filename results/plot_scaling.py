@@ -88,6 +88,8 @@ def load_ladder(d):
         n_obs = j.get("observations", int(round((1 + math.sqrt(1 + 4 * pairs)) / 2)))
         rung = {"junctions": int(j["junctions"]), "file": f,
                 "mapper_per_arrival": first.get("per_arrival_mean"),
+                "hypotheses": j.get("localization", {}).get("max_live_hypotheses"),
+                "wall": j.get("wall_s"),
                 "truth_on_top": on_top,
                 "observations": n_obs,
                 "time": {k: dig(t, path) for k, _, path, _ in STAGES if dig(t, path) is not None},
@@ -151,7 +153,8 @@ def ladder_md(name, rungs):
     L = [f"### {name}", ""]
     head = ["junctions", "observations"] + [f"{lab} [s]" for _, lab, _, _ in STAGES] + \
         ["peak [MB]", "aligned in 2D", "retrieval keeps (correct)", "recall", "false positives",
-         "mapper [ms / arrival]", "true map on top"]
+         "mapper [ms / arrival]", "most live hypotheses", "true map on top",
+         "end to end [min]"]
     rows = []
     for r in rungs:
         ar, at, kept = r["after_radius"], r["after_retrieval"], r["kept"]
@@ -163,7 +166,9 @@ def ladder_md(name, rungs):
                      pl.fixed(kept["correct"] / r["correct"], 3) if r["correct"] else "-",
                      kept["incorrect"],
                      "-" if r["mapper_per_arrival"] is None else pl.fmt(1e3 * r["mapper_per_arrival"], 3),
-                     {True: "yes", False: "no"}.get(r["truth_on_top"], "-")])
+                     "-" if r["hypotheses"] is None else r["hypotheses"],
+                     {True: "yes", False: "no"}.get(r["truth_on_top"], "-"),
+                     "-" if r["wall"] is None else pl.fixed(r["wall"] / 60.0, 1)])
     L.append(md_table(head, rows))
     L.append("")
     n = [r["junctions"] for r in rungs]

@@ -11,7 +11,8 @@ add_library(mineloop_robot
 target_include_directories(mineloop_robot PRIVATE ${BULLET_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(mineloop_robot
   PUBLIC mineloop_worldgen mineloop_sensors
-  PRIVATE ${BULLET_LIBRARIES} ${OCTOMAP_LIBRARIES} pcl_filters pcl_common nanoflann::nanoflann mineloop_warnings)
+  PRIVATE ${BULLET_LIBRARIES} ${OCTOMAP_LIBRARIES} pcl_filters pcl_common nanoflann::nanoflann TBB::tbb
+          mineloop_warnings)
 # Bullet's and PCL's headers are not -Wpedantic clean.
 set_source_files_properties(vehicle.cpp cloud.cpp PROPERTIES COMPILE_OPTIONS "-Wno-pedantic")
 # GCC 12 at -O3 reports a false -Wfree-nonheap-object inside std::vector<int> for this file

@@ -2,6 +2,8 @@
 
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/point_types.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -23,6 +25,27 @@ struct Adaptor {
 };
 using Tree =
     nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Adaptor>, Adaptor, 3>;
+
+/// The unit normal at point i: the eigenvector of the smallest eigenvalue of its k nearest
+/// neighbours' covariance (PCA), turned towards the viewpoint; zero with fewer than 3.
+Eigen::Vector3f pcaNormal(const std::vector<Eigen::Vector3f>& points, const Tree& tree,
+                          std::size_t i, std::size_t k, const Eigen::Vector3f& viewpoint,
+                          std::vector<unsigned>& idx, std::vector<float>& d2) {
+  const std::size_t found = tree.knnSearch(points[i].data(), k, idx.data(), d2.data());
+  if (found < 3) return Eigen::Vector3f::Zero();
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (std::size_t j = 0; j < found; ++j) mean += points[idx[j]].cast<double>();
+  mean /= static_cast<double>(found);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (std::size_t j = 0; j < found; ++j) {
+    const Eigen::Vector3d d = points[idx[j]].cast<double>() - mean;
+    cov += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  Eigen::Vector3f n = eig.eigenvectors().col(0).cast<float>();  // smallest eigenvalue
+  if (n.dot(viewpoint - points[i]) < 0.0f) n = -n;
+  return n;
+}
 
 }  // namespace
 
@@ -58,24 +81,15 @@ CloudWithNormals downsampleWithNormals(const std::vector<Eigen::Vector3f>& point
   tree.buildIndex();
   const std::size_t k =
       std::min<std::size_t>(static_cast<std::size_t>(s.normal_neighbours), out.points.size());
-  std::vector<unsigned> idx(k);  // nanoflann 1.4: the tree's index type
-  std::vector<float> d2(k);
-  for (std::size_t i = 0; i < out.points.size(); ++i) {
-    const std::size_t found = tree.knnSearch(out.points[i].data(), k, idx.data(), d2.data());
-    if (found < 3) continue;
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (std::size_t j = 0; j < found; ++j) mean += out.points[idx[j]].cast<double>();
-    mean /= static_cast<double>(found);
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (std::size_t j = 0; j < found; ++j) {
-      const Eigen::Vector3d d = out.points[idx[j]].cast<double>() - mean;
-      cov += d * d.transpose();
-    }
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-    Eigen::Vector3f n = eig.eigenvectors().col(0).cast<float>();  // smallest eigenvalue
-    if (n.dot(s.viewpoint - out.points[i]) < 0.0f) n = -n;
-    out.normals[i] = n;
-  }
+  // Each point's normal from its own neighbours: in parallel, the same values whatever the
+  // number of threads.
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.points.size(), 256),
+                    [&](const tbb::blocked_range<std::size_t>& range) {
+                      std::vector<unsigned> idx(k);  // nanoflann 1.4: the tree's index type
+                      std::vector<float> d2(k);
+                      for (std::size_t i = range.begin(); i != range.end(); ++i)
+                        out.normals[i] = pcaNormal(out.points, tree, i, k, s.viewpoint, idx, d2);
+                    });
   return out;
 }
 

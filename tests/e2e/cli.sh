@@ -134,6 +134,36 @@ assert funnel["radius"]["incorrect"] - funnel["retrieval"]["incorrect"] == stopp
 PY
 }
 check "retrieval keeps every correct pair, the rest unchanged" retrieval_keeps_the_funnel
+# One data set's matching split across processes merges into the bytes of one process: three
+# shards run one after the other (the last one merges), then mpirun -np 2.
+check "match shard 2/3" expect_exit 0 "" match "$work/bru1" --model "$work/m/model_k8.json" \
+  -o "$work/m/k8s" --shard 2/3
+check "shard 2/3 alone does not merge" test ! -e "$work/m/k8s/pairs.csv"
+for part in 0 1; do
+  check "match shard $part/3" expect_exit 0 "" match "$work/bru1" --model "$work/m/model_k8.json" \
+    -o "$work/m/k8s" --shard $part/3
+done
+mpi_flags=(--oversubscribe)
+if [ "$(id -u)" -eq 0 ]; then mpi_flags+=(--allow-run-as-root); fi
+check "match under mpirun -np 2" mpirun "${mpi_flags[@]}" -np 2 "$bin" match "$work/bru1" \
+  --model "$work/m/model_k8.json" -o "$work/m/k8mpi"
+for d in k8s k8mpi; do
+  for f in pairs.csv scores.csv table1.md; do
+    check "$d/$f as one process's" cmp "$work/m/k8/$f" "$work/m/$d/$f"
+  done
+  check "$d summary as one process's" python3 -c "
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:])
+for s in (a, b): s.pop('timing_s')
+assert a == b" "$work/m/k8/summary.json" "$work/m/$d/summary.json"
+  check "$d no staging left" bash -c "! ls -A '$work/m/$d' | grep -q staging"
+done
+check "match --shard out of range" expect_exit 2 "$work/bad-shard" match "$work/bru1" \
+  --model "$work/m/model_k8.json" -o "$work/bad-shard" --shard 3/3
+check "merge of a part from another model" bash -c "
+  cp -r '$work/m/k8s' '$work/m/k8x' && rm '$work/m/k8x/shards/part_1_of_3.'* &&
+  '$bin' match '$work/bru1' --model '$work/m/model.json' -o '$work/m/k8x' --shard 1/3 \
+    >/dev/null 2>'$work/m/k8x.err'; [ \$? -eq 2 ] && grep -q 'made from another model' '$work/m/k8x.err'"
 # A data set from a real robot: no truth, PCDs in ascii and binary_compressed (PCL's reader).
 check "match a robot's data set" expect_exit 0 "" match "$src/tests/data/robot_dataset" \
   --model "$work/m/model.json" -o "$work/robot"

@@ -163,7 +163,7 @@ std::vector<NodeRecord> truePair(const Eigen::Isometry3d& T_target_source, std::
 }
 
 /// The pair (source 1, target 0) of a two-node run.
-const PairScore& sourceOneOnZero(const ScoreRun& run) {
+PairScore sourceOneOnZero(const ScoreRun& run) {
   return run.pairs.at(1);
 }
 
