@@ -43,9 +43,17 @@ struct OutputSet::Spool {
          p = p.parent_path())
       if (p == created) break;
   }
-  std::filesystem::path put(const std::string& bytes) {
+  /// A new spool file, written by `write`; removed if writing fails.
+  std::filesystem::path put(const std::function<void(std::ostream&)>& write) {
     const std::filesystem::path path = dir / (std::to_string(next++) + ".part");
-    writeBytes(path, bytes);
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    write(out);
+    out.close();
+    if (!out) {
+      std::error_code ec;
+      std::filesystem::remove(path, ec);
+      throw std::runtime_error("cannot write " + path.string());
+    }
     return path;
   }
 };
@@ -63,7 +71,9 @@ OutputSet::OutputSet(const std::filesystem::path& spool, std::size_t spill_bytes
 
 void OutputSet::add(std::string name, std::string bytes) {
   if (spool_ && bytes.size() >= spool_->spill_bytes) {
-    files_.push_back({std::move(name), {}, spool_->put(bytes)});
+    files_.push_back({std::move(name), {}, spool_->put([&](std::ostream& o) {
+                        o.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+                      })});
     return;
   }
   files_.push_back({std::move(name), std::move(bytes), {}});
@@ -76,18 +86,7 @@ void OutputSet::addWritten(std::string name, const std::function<void(std::ostre
     add(std::move(name), out.str());
     return;
   }
-  const std::filesystem::path path = spool_->dir / (std::to_string(spool_->next++) + ".part");
-  {
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    write(out);
-    out.close();
-    if (!out) {
-      std::error_code ec;
-      std::filesystem::remove(path, ec);
-      throw std::runtime_error("cannot write " + path.string());
-    }
-  }
-  files_.push_back({std::move(name), {}, path});
+  files_.push_back({std::move(name), {}, spool_->put(write)});
 }
 
 void OutputSet::addAll(const OutputSet& other, const std::string& prefix) {
