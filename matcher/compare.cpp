@@ -185,7 +185,8 @@ PairResult compareNodes(const PreparedNode& a, const PreparedNode& b, const Matc
 namespace {
 
 /// The 3D stage of matchAll, target by target: the pairs `in3d` (positions in `pairs`) grouped
-/// by target, each target made by `targets` once, in parallel over the targets.
+/// by target, each target made by `targets` once, in parallel over the targets and over each
+/// target's pairs (so that the last targets do not leave a core idle).
 template <typename Run>
 void byTarget(const std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs,
               const std::vector<std::size_t>& in3d, const Target3dLoader& targets, Run&& run) {
@@ -201,7 +202,7 @@ void byTarget(const std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs,
   starts.push_back(order.size());
   parallelFor(starts.size() - 1, [&](std::size_t g) {
     const Target3d target = targets(pairs[in3d[order[starts[g]]]].second);
-    for (std::size_t m = starts[g]; m < starts[g + 1]; ++m) run(order[m], target);
+    parallelFor(starts[g + 1] - starts[g], [&](std::size_t m) { run(order[starts[g] + m], target); });
   });
 }
 

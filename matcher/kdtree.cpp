@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <cmath>
+#include <tuple>
 #include <limits>
 #include <nanoflann.hpp>
 
@@ -59,6 +61,7 @@ struct KdTree<D>::Impl {
     std::array<float, D> dists;
   };
   PointList<D> points;        ///< as given
+  std::vector<std::uint32_t> slot_of;  ///< the slot of each point of `points`
   std::vector<Node> nodes;    ///< preorder
   std::vector<Group> groups;  ///< the points in leaf order (nanoflann's vAcc)
   /// Slot kLanes g + l (group g, lane l) in double precision, unless every point is a float
@@ -101,7 +104,12 @@ struct KdTree<D>::Impl {
     return sum;
   }
 
-  std::uint32_t search(const std::array<float, D>& q, Pending* stack) const;
+  /// With kCleared, the search also bounds the other points' distances (see nearestCleared).
+  template <bool kCleared>
+  std::uint32_t search(const std::array<float, D>& q, std::uint32_t hint, float guard,
+                       float& others2, Pending* stack) const;
+  std::pair<unsigned, double> nearest(const Point<D>& query, std::uint32_t hint, float guard,
+                                      float* others2) const;
 };
 
 /// Nodes and leaf groups in nanoflann's subtree `n`, so that the flat arrays are sized once.
@@ -139,6 +147,7 @@ void KdTree<D>::Impl::flatten(const NfNode* n, const std::vector<Eigen::Matrix<f
         for (int d = 0; d < D; ++d)
           grp.c[d][l] = k + l < count ? pf[i][d] : std::numeric_limits<float>::infinity();
         grp.index[l] = i;
+        if (k + l < count) slot_of[i] = static_cast<std::uint32_t>(group_at * kLanes + l);
         if (!floats_exact) slots_d[group_at * kLanes + l] = points[i];
       }
     }
@@ -171,6 +180,7 @@ KdTree<D>::KdTree(PointList<D> points) : impl_(std::make_unique<Impl>()) {
     return p.allFinite() && p.template cast<float>().template cast<double>() == p;
   });
   if (!m.floats_exact) m.slots_d.resize(group_count * kLanes);
+  m.slot_of.assign(m.points.size(), std::numeric_limits<std::uint32_t>::max());
   m.flatten(tree.root_node, pf, tree.vAcc, group_at, 0);
   for (int d = 0; d < D; ++d) {
     m.box_low[d] = tree.root_bbox[d].low;
@@ -197,14 +207,45 @@ const PointList<D>& KdTree<D>::points() const {
 /// point replaces the best when strictly nearer, so of equally near points the first in
 /// nanoflann's order stays. Returns the slot found, or UINT32_MAX when no distance was below
 /// FLT_MAX (nanoflann then leaves the index it was given).
+///
+/// With a hint (a slot), the best starts at the hinted point's distance instead of FLT_MAX.
+/// Every subtree holding a point at the least distance m* still has a bound <= m* <= that
+/// start, so it is still visited, in the same order; only subtrees that cannot hold a point
+/// nearer than the hint are skipped. Until a point is met, one at exactly the start distance
+/// also replaces the hint, so ties go to the point the unbounded search meets first.
+///
+/// With kCleared, subtrees are visited while their bound is within `guard` of the best
+/// distance rather than at most the best (a superset of the visits, in the same order, so the
+/// same point is found), and `others2` is the least of the distances met other than the
+/// point found and of the bounds of the subtrees left out: no other point is nearer.
 template <int D>
-std::uint32_t KdTree<D>::Impl::search(const std::array<float, D>& q, Pending* stack) const {
+template <bool kCleared>
+std::uint32_t KdTree<D>::Impl::search(const std::array<float, D>& q, std::uint32_t hint,
+                                      float guard, float& others2, Pending* stack) const {
   std::array<float, D> dists{};
   float mindist = rootBound(q, dists);
   __m128 qv[D];
   for (int d = 0; d < D; ++d) qv[d] = _mm_set1_ps(q[d]);
   float best = std::numeric_limits<float>::max();  // KNNResultSet::init
   std::uint32_t found = std::numeric_limits<std::uint32_t>::max();
+  bool met = true;  // whether `found` was met by this search
+  if (hint < groups.size() * kLanes) {
+    alignas(16) float lane[kLanes];
+    _mm_store_ps(lane, groupDistances(qv, groups[hint / kLanes]));  // as its leaf computes it
+    if (lane[hint % kLanes] < best) {
+      best = lane[hint % kLanes];
+      found = hint;
+      met = false;
+    }
+  }
+  // The visiting limit: the best, or with kCleared the best widened by the guard.
+  const auto limitOf = [guard](float b) {
+    if constexpr (!kCleared) return b;
+    const float r = std::sqrt(b) + guard;
+    return b < std::numeric_limits<float>::max() ? r * r : b;
+  };
+  float limit = limitOf(best);
+  float second = std::numeric_limits<float>::infinity();  // kCleared: least other distance met
   int top = 0;
   std::uint32_t at = 0;
   for (;;) {
@@ -240,19 +281,44 @@ std::uint32_t KdTree<D>::Impl::search(const std::array<float, D>& q, Pending* st
     least = _mm_min_ps(least, _mm_movehl_ps(least, least));
     least = _mm_min_ss(least, _mm_shuffle_ps(least, least, 1));
     const float m = _mm_cvtss_f32(least);
-    if (m < best) {
+    if (m < best || (!met && m == best)) {
+      if constexpr (kCleared)
+        if (met) second = std::min(second, best);  // the point found so far is now another
       best = m;
+      met = true;
       const __m128 mv = _mm_set1_ps(m);
       std::uint32_t g = 0;
       int lanes = 0;
       while ((lanes = _mm_movemask_ps(_mm_cmpeq_ps(dist[g], mv))) == 0) ++g;
-      found = (leaf.a + g) * kLanes +
-              static_cast<std::uint32_t>(std::countr_zero(static_cast<unsigned>(lanes)));
+      const int lane = std::countr_zero(static_cast<unsigned>(lanes));
+      found = (leaf.a + g) * kLanes + static_cast<std::uint32_t>(lane);
+      if constexpr (kCleared) {
+        // The leaf's other points: its least distance once the point found is left out.
+        alignas(16) float d[kLanes];
+        _mm_store_ps(d, dist[g]);
+        d[lane] = std::numeric_limits<float>::infinity();
+        dist[g] = _mm_load_ps(d);
+        __m128 rest = _mm_set1_ps(std::numeric_limits<float>::infinity());
+        for (std::uint32_t k = 0; k < used; ++k) rest = _mm_min_ps(rest, dist[k]);
+        rest = _mm_min_ps(rest, _mm_movehl_ps(rest, rest));
+        rest = _mm_min_ss(rest, _mm_shuffle_ps(rest, rest, 1));
+        second = std::min(second, _mm_cvtss_f32(rest));
+        limit = limitOf(best);
+      } else {
+        limit = best;
+      }
+    } else if constexpr (kCleared) {
+      second = std::min(second, m);
     }
     for (;;) {
-      if (top == 0) return found;
+      if (top == 0) {
+        if constexpr (kCleared) others2 = met ? second : best;  // unmet hint: no clearance
+        return found;
+      }
       const Pending& p = stack[--top];
-      if (p.mindist <= best) {
+      if constexpr (kCleared)
+        if (p.mindist > limit) second = std::min(second, p.mindist);  // left out
+      if (p.mindist <= limit) {
         at = p.node;
         mindist = p.mindist;
         dists = p.dists;
@@ -263,28 +329,58 @@ std::uint32_t KdTree<D>::Impl::search(const std::array<float, D>& q, Pending* st
 }
 
 template <int D>
-std::pair<unsigned, double> KdTree<D>::nearest(const Point<D>& query) const {
-  const Impl& m = *impl_;
-  if (m.nodes.empty()) return {0u, std::numeric_limits<double>::infinity()};
+std::pair<unsigned, double> KdTree<D>::Impl::nearest(const Point<D>& query, std::uint32_t hint,
+                                                     float guard, float* others2) const {
+  if (nodes.empty()) return {0u, std::numeric_limits<double>::infinity()};
   std::array<float, D> q;
   for (int d = 0; d < D; ++d) q[d] = static_cast<float>(query[d]);
-  std::uint32_t slot;
-  if (m.depth < kStackDepth) {
-    typename Impl::Pending stack[kStackDepth];
-    slot = m.search(q, stack);
-  } else {
-    std::vector<typename Impl::Pending> stack(static_cast<std::size_t>(m.depth) + 1);
-    slot = m.search(q, stack.data());
+  float unused = 0.0f;
+  std::vector<Pending> deep;
+  Pending shallow[kStackDepth];
+  Pending* stack = shallow;
+  if (depth >= kStackDepth) {
+    deep.resize(static_cast<std::size_t>(depth) + 1);
+    stack = deep.data();
   }
+  const std::uint32_t slot = others2 ? search<true>(q, hint, guard, *others2, stack)
+                                     : search<false>(q, hint, guard, unused, stack);
   if (slot == std::numeric_limits<std::uint32_t>::max())
-    return {0u, (m.points[0] - query).squaredNorm()};
+    return {0u, (points[0] - query).squaredNorm()};
   // The exact squared distance to the point found, in double precision.
-  const auto& grp = m.groups[slot / kLanes];
+  const auto& grp = groups[slot / kLanes];
   const std::uint32_t lane = slot % kLanes;
-  if (!m.floats_exact) return {grp.index[lane], (m.slots_d[slot] - query).squaredNorm()};
+  if (!floats_exact) return {grp.index[lane], (slots_d[slot] - query).squaredNorm()};
   Point<D> p;
   for (int d = 0; d < D; ++d) p[d] = grp.c[d][lane];  // the point itself, exactly
   return {grp.index[lane], (p - query).squaredNorm()};
+}
+
+template <int D>
+std::pair<unsigned, double> KdTree<D>::nearest(const Point<D>& query) const {
+  return impl_->nearest(query, std::numeric_limits<std::uint32_t>::max(), 0.0f, nullptr);
+}
+
+template <int D>
+std::pair<unsigned, double> KdTree<D>::nearest(const Point<D>& query, unsigned hint) const {
+  const Impl& m = *impl_;
+  return m.nearest(query,
+                   hint < m.slot_of.size() ? m.slot_of[hint]
+                                           : std::numeric_limits<std::uint32_t>::max(),
+                   0.0f, nullptr);
+}
+
+template <int D>
+typename KdTree<D>::Cleared KdTree<D>::nearestCleared(const Point<D>& query, unsigned hint,
+                                                      float guard) const {
+  const Impl& m = *impl_;
+  Cleared c;
+  c.others2 = std::numeric_limits<float>::infinity();
+  std::tie(c.index, c.squared_distance) =
+      m.nearest(query,
+                hint < m.slot_of.size() ? m.slot_of[hint]
+                                        : std::numeric_limits<std::uint32_t>::max(),
+                guard, &c.others2);
+  return c;
 }
 
 template class KdTree<2>;

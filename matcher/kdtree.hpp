@@ -32,6 +32,23 @@ class KdTree {
   /// Index and squared distance [m^2] of the point nearest `query`: the tree searches in
   /// single precision, the distance to the point found is then computed in double.
   std::pair<unsigned, double> nearest(const Point<D>& query) const;
+  /// The same point as `nearest(query)`, found faster when the point of index `hint` is near
+  /// it (the previous iteration's closest point in an alignment): the search starts with that
+  /// point's distance as the bound to beat, so it prunes from its first leaf on. Of equally
+  /// near points it still returns the first the unbounded search meets. `hint` out of range:
+  /// no hint.
+  std::pair<unsigned, double> nearest(const Point<D>& query, unsigned hint) const;
+  /// nearest(query, hint), and a lower bound `others2` [m^2] on the single-precision squared
+  /// distance from `query` to every other point: the search goes on `guard` [m] past the
+  /// nearest point, so the bound is at least the second nearest's distance or
+  /// (d + guard)^2, whichever is less. An alignment uses it to keep a closest point while the
+  /// query moves less than the clearance allows (tricp.cpp).
+  struct Cleared {
+    unsigned index = 0;
+    double squared_distance = 0.0;  ///< [m^2] as nearest() returns it
+    float others2 = 0.0f;           ///< [m^2]
+  };
+  Cleared nearestCleared(const Point<D>& query, unsigned hint, float guard) const;
 
  private:
   struct Impl;

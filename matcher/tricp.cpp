@@ -91,6 +91,55 @@ constexpr std::size_t kParallelPoints = 8192;  ///< clouds this large query in p
 
 namespace {
 
+/// How far [m] past a closest point its search looks, so that the point can be kept while
+/// the source point moves less than about half of that (ClosestPoints below).
+template <int D>
+constexpr float kGuard = 0.005f;
+/// [m] what single precision can move a distance by in a mine-sized frame (coordinates of
+/// tens of metres rounded to floats, the tree's sums rounded): the clearance a search reports
+/// is trusted only this much less.
+constexpr double kFloatSlack = 1e-5;
+/// [m] how much nearer than any other point a kept closest point must stay, far above
+/// kFloatSlack, so that the tree's own single-precision search would find it too.
+constexpr double kKeepMargin = 1e-4;
+
+/// The closest points of one alignment's source points, iteration after iteration. A
+/// search at x finds the nearest point p and a clearance c: no other point is nearer to x than
+/// c. While the moved source point y stays within delta = |y - x| of x, every other point is at
+/// least c - delta from y (the triangle inequality), so p is still the nearest, and alone, if
+/// |y - p| < c - delta: it is kept without a search. The tree would have found the same
+/// point, so the result is the same, to the bit.
+template <int D>
+class ClosestPoints {
+ public:
+  explicit ClosestPoints(std::size_t n) : at_(n), clearance_(n, 0.0) {}
+  std::pair<unsigned, double> find(const KdTree<D>& target, const Point<D>& y, std::size_t k,
+                                   unsigned previous, bool have_previous) {
+    // In 2D a search is cheap (a small tree) and points move centimetres an iteration
+    // against a map's 10 cm spacing: the last point only bounds the search.
+    if constexpr (D == 2) return have_previous ? target.nearest(y, previous) : target.nearest(y);
+    if (have_previous && clearance_[k] > 0.0) {
+      const double d2 = (target.points()[previous] - y).squaredNorm();
+      if (std::sqrt(d2) + (y - at_[k]).norm() + kKeepMargin < clearance_[k])
+        return {previous, d2};
+    }
+    const auto c = target.nearestCleared(y, have_previous ? previous : ~0u, kGuard<D>);
+    at_[k] = y;
+    clearance_[k] = std::isfinite(c.others2)
+                        ? std::sqrt(static_cast<double>(c.others2)) - kFloatSlack
+                        : std::numeric_limits<double>::infinity();
+    return {c.index, c.squared_distance};
+  }
+
+ private:
+  PointList<D> at_;                ///< where each point's last search was made [m]
+  std::vector<double> clearance_;  ///< [m] and the clearance it found
+};
+
+}  // namespace
+
+namespace {
+
 /// A source point's squared residual [m^2] beside its index, so that selecting the xi K
 /// smallest reads one array rather than gathering through an index list.
 struct Ranked {
@@ -149,6 +198,7 @@ TrimmedIcpResult<D> trimmedIcp(const PointList<D>& source, const KdTree<D>& targ
   std::vector<unsigned> nn(K);
   std::vector<Ranked> order(K);
   PointList<D> moved(K), sel_src, sel_dst;
+  ClosestPoints<D> closest_points(K);
   Rigid<D> T = T_init;
   double xi = s.fixed_overlap > 0.0 ? std::min(1.0, s.fixed_overlap) : 0.0;
   double prev_mse = std::numeric_limits<double>::infinity();
@@ -161,7 +211,8 @@ TrimmedIcpResult<D> trimmedIcp(const PointList<D>& source, const KdTree<D>& targ
       for (std::size_t j = lo; j < hi; ++j) {
         const std::size_t k = by_place ? by_place[j] : j;
         moved[k] = T * source[k];
-        const auto [i, d] = target.nearest(moved[k]);
+        // From the second iteration on, the last closest point is kept, or bounds the search.
+        const auto [i, d] = closest_points.find(target, moved[k], k, nn[k], it > 0);
         nn[k] = i;
         d2[k] = d;
       }

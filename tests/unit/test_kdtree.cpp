@@ -1,7 +1,7 @@
 // The closest-point k-d tree (matcher/kdtree.hpp) on tie-heavy point sets: grid points,
 // duplicates, a plane and far queries. It must return what nanoflann's single-nearest search
-// returns, point for point (the matcher's bytes depend on it), and that point must be a
-// nearest one up to single precision (against a brute-force scan).
+// returns, point for point (the matcher's bytes depend on it), with or without a hint, and that
+// point must be a nearest one up to single precision (against a brute-force scan).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -87,11 +87,68 @@ void expectNanoflannsAnswers(std::uint32_t seed) {
       const auto want = reference.nearest(q), got = tree.nearest(q);
       ASSERT_EQ(got.first, want.first) << "n " << n << " query " << k;
       ASSERT_EQ(got.second, want.second);
+      // A hint changes how fast, never what: the answer itself, a random point (a duplicate of
+      // the answer among them), a point far off, none.
+      const auto far = static_cast<unsigned>((k * 7919u) % points.size());
+      for (const unsigned hint : {want.first, far, static_cast<unsigned>(rng() % points.size()),
+                                  static_cast<unsigned>(points.size())}) {
+        const auto hinted = tree.nearest(q, hint);
+        ASSERT_EQ(hinted.first, want.first) << "n " << n << " query " << k << " hint " << hint;
+        ASSERT_EQ(hinted.second, want.second);
+      }
       double best = std::numeric_limits<double>::infinity();  // brute force
       for (const Point<D>& p : points) best = std::min(best, (p - q).squaredNorm());
       ASSERT_LE(got.second, best * (1.0 + 1e-5) + 1e-9) << "not a nearest point";
     }
   }
+}
+
+/// nearestCleared: nanoflann's point, and a clearance that no other point beats, computed as
+/// the tree computes distances (single precision, dimension by dimension). A point equal to the
+/// one found counts as another point: its clearance is then the distance itself.
+template <int D>
+void expectClearances(std::uint32_t seed, float guard) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-30.0, 30.0);
+  for (const int n : {2, 9, 300, 3000}) {
+    const PointList<D> points = tieHeavy<D>(n, rng);
+    const NanoflannNearest<D> reference(points);
+    const KdTree<D> tree(points);
+    int cleared = 0;
+    for (int k = 0; k < 2000; ++k) {
+      Point<D> q;
+      for (int d = 0; d < D; ++d) q[d] = u(rng);
+      if (k % 2 == 1) q = points[k % points.size()] + Point<D>::Constant(0.01 * (k % 7));
+      const auto want = reference.nearest(q);
+      const auto got = tree.nearestCleared(q, static_cast<unsigned>(rng() % points.size()), guard);
+      ASSERT_EQ(got.index, want.first) << "n " << n << " query " << k;
+      ASSERT_EQ(got.squared_distance, want.second);
+      float others = std::numeric_limits<float>::infinity();  // brute force, in floats
+      for (std::size_t i = 0; i < points.size(); ++i) {
+        if (i == got.index) continue;
+        float sum = 0.0f;
+        for (int d = 0; d < D; ++d) {
+          const float t = static_cast<float>(q[d]) - static_cast<float>(points[i][d]);
+          sum = d == 0 ? t * t : sum + t * t;
+        }
+        others = std::min(others, sum);
+      }
+      ASSERT_LE(got.others2, others) << "a point nearer than the clearance, n " << n;
+      cleared += got.others2 > static_cast<float>(got.squared_distance);
+    }
+    if (n > 2) {
+      EXPECT_GT(cleared, 1000) << "the clearance is useless, n " << n;
+    }
+  }
+}
+
+TEST(KdTree, ClearanceIsNeverBeatenIn2d) {
+  expectClearances<2>(4, 0.0f);
+  expectClearances<2>(5, 0.05f);
+}
+TEST(KdTree, ClearanceIsNeverBeatenIn3d) {
+  expectClearances<3>(6, 0.0f);
+  expectClearances<3>(7, 0.01f);
 }
 
 TEST(KdTree, ReturnsNanoflannsNearestOnTiesIn2d) { expectNanoflannsAnswers<2>(1); }
