@@ -112,28 +112,37 @@ constexpr double kKeepMargin = 1e-4;
 template <int D>
 class ClosestPoints {
  public:
-  explicit ClosestPoints(std::size_t n) : at_(n), clearance_(n, 0.0) {}
-  std::pair<unsigned, double> find(const KdTree<D>& target, const Point<D>& y, std::size_t k,
-                                   unsigned previous, bool have_previous) {
-    // In 2D a search is cheap (a small tree) and points move centimetres an iteration
-    // against a map's 10 cm spacing: the last point only bounds the search.
-    if constexpr (D == 2) return have_previous ? target.nearest(y, previous) : target.nearest(y);
-    if (have_previous && clearance_[k] > 0.0) {
+  /// Source point j is the j-th queried; its state is kept by j, so that it is read in the
+  /// order of the queries.
+  explicit ClosestPoints(std::size_t n) : at_(n), clearance_(n, 0.0), previous_(n, 0) {}
+  std::pair<unsigned, double> find(const KdTree<D>& target, const Point<D>& y, std::size_t j,
+                                   bool have_previous) {
+    const unsigned previous = previous_[j];
+    if constexpr (D == 2) {
+      // In 2D a search is cheap (a small tree) and points move centimetres an iteration
+      // against a map's 10 cm spacing: the last point only bounds the search.
+      const auto found = have_previous ? target.nearest(y, previous) : target.nearest(y);
+      previous_[j] = found.first;
+      return found;
+    }
+    if (have_previous && clearance_[j] > 0.0) {
       const double d2 = (target.points()[previous] - y).squaredNorm();
-      if (std::sqrt(d2) + (y - at_[k]).norm() + kKeepMargin < clearance_[k])
+      if (std::sqrt(d2) + (y - at_[j]).norm() + kKeepMargin < clearance_[j])
         return {previous, d2};
     }
     const auto c = target.nearestCleared(y, have_previous ? previous : ~0u, kGuard<D>);
-    at_[k] = y;
-    clearance_[k] = std::isfinite(c.others2)
+    at_[j] = y;
+    clearance_[j] = std::isfinite(c.others2)
                         ? std::sqrt(static_cast<double>(c.others2)) - kFloatSlack
                         : std::numeric_limits<double>::infinity();
+    previous_[j] = c.index;
     return {c.index, c.squared_distance};
   }
 
  private:
   PointList<D> at_;                ///< where each point's last search was made [m]
-  std::vector<double> clearance_;  ///< [m] and the clearance it found
+  std::vector<double> clearance_;  ///< [m] and the clearance it found there
+  std::vector<unsigned> previous_; ///< and its closest point now
 };
 
 }  // namespace
@@ -197,8 +206,15 @@ TrimmedIcpResult<D> trimmedIcp(const PointList<D>& source, const KdTree<D>& targ
   std::vector<double> d2(K);
   std::vector<unsigned> nn(K);
   std::vector<Ranked> order(K);
-  PointList<D> moved(K), sel_src, sel_dst;
+  PointList<D> sel_src, sel_dst;
   ClosestPoints<D> closest_points(K);
+  // The source in the order of the queries, read straight through every iteration.
+  PointList<D> placed;
+  if (by_place) {
+    placed.resize(K);
+    for (std::size_t j = 0; j < K; ++j) placed[j] = source[by_place[j]];
+  }
+  const PointList<D>& queried = by_place ? placed : source;
   Rigid<D> T = T_init;
   double xi = s.fixed_overlap > 0.0 ? std::min(1.0, s.fixed_overlap) : 0.0;
   double prev_mse = std::numeric_limits<double>::infinity();
@@ -210,9 +226,8 @@ TrimmedIcpResult<D> trimmedIcp(const PointList<D>& source, const KdTree<D>& targ
     auto closest = [&](std::size_t lo, std::size_t hi) {
       for (std::size_t j = lo; j < hi; ++j) {
         const std::size_t k = by_place ? by_place[j] : j;
-        moved[k] = T * source[k];
         // From the second iteration on, the last closest point is kept, or bounds the search.
-        const auto [i, d] = closest_points.find(target, moved[k], k, nn[k], it > 0);
+        const auto [i, d] = closest_points.find(target, T * queried[j], j, it > 0);
         nn[k] = i;
         d2[k] = d;
       }
@@ -252,7 +267,7 @@ TrimmedIcpResult<D> trimmedIcp(const PointList<D>& source, const KdTree<D>& targ
     sel_src.resize(n);
     sel_dst.resize(n);
     for (std::size_t k = 0; k < n; ++k) {
-      sel_src[k] = moved[order[k].k];
+      sel_src[k] = T * source[order[k].k];  // as moved for the queries, to the bit
       sel_dst[k] = target.points()[nn[order[k].k]];
     }
     Rigid<D> dT;
