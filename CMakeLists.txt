@@ -32,6 +32,7 @@ find_package(CLI11 REQUIRED)
 find_package(PNG REQUIRED)
 find_package(MPI REQUIRED COMPONENTS C)   # Open MPI: sweeps across machines
 find_package(HDF5 REQUIRED COMPONENTS C)  # the training-data export (apps/export.cpp)
+find_package(GDAL CONFIG REQUIRED)        # plans from mine-map files (trap 9)
 if(MINELOOP_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()

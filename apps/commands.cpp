@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <numbers>
 #include <sstream>
 
@@ -11,6 +13,7 @@
 #include "common/pcd.hpp"
 #include "common/ply.hpp"
 #include "sensors/raycast_scene.hpp"
+#include "worldgen/plan_file.hpp"
 
 namespace mineloop::app {
 namespace {
@@ -38,7 +41,26 @@ Scenario loadScenarioFile(const std::string& path, const std::vector<std::string
 worldgen::Mine generateForScenario(const Scenario& scenario) {
   worldgen::GenerateOptions options;
   options.mesh = scenario.mesh;
-  return worldgen::generateMine(scenario.mine, scenario.seed, options);
+  const worldgen::MineSettings::PlanFile& file = scenario.mine.plan;
+  if (file.file.empty()) return worldgen::generateMine(scenario.mine, scenario.seed, options);
+  // A plan from a mine-map file, read here (the library reads no files).
+  const std::filesystem::path path =
+      std::filesystem::path(file.file).is_absolute()
+          ? std::filesystem::path(file.file)
+          : std::filesystem::path(scenario.base_dir) / file.file;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("mine.plan.file: cannot read '" + path.string() + "'");
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  worldgen::PlanFileSettings settings;
+  settings.metres_per_unit = file.units == "ft" ? 0.3048 : 1.0;
+  settings.default_width = file.corridor_width;
+  const worldgen::PlanOutline outline =
+      worldgen::readPlanOutline(bytes.str(), path.string(), settings);
+  worldgen::Plan plan = worldgen::planFromOutline(outline, scenario.mine, scenario.seed);
+  plan.source = file.file;
+  plan.source_origin = outline.origin;
+  return worldgen::buildMine(std::move(plan), options);
 }
 
 nlohmann::json summaryHeader(const Scenario& scenario, const worldgen::Mine& mine) {

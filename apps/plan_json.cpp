@@ -38,7 +38,11 @@ json planJson(const Scenario& scenario, const worldgen::Mine& mine) {
   j["name"] = scenario.name;
   j["seed"] = scenario.seed;
   j["frame"] = "mine frame: x along the entries, y across, z up; metres";
-  j["grid"] = {{"rows", plan.settings.rows}, {"cols", plan.settings.cols}};
+  if (plan.source.empty()) {
+    j["grid"] = {{"rows", plan.settings.rows}, {"cols", plan.settings.cols}};
+  } else {
+    j["source"] = {{"file", plan.source}, {"origin", point(plan.source_origin)}};
+  }
   j["boundary"] = {{"id", plan.boundary.id}, {"outline", ring(plan.boundary.outline)},
                    {"cells_joined", cells(plan.boundary.cells)}};
   json pillars = json::array();

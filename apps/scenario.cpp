@@ -1,5 +1,6 @@
 #include "apps/scenario.hpp"
 
+#include <filesystem>
 #include <yaml-cpp/yaml.h>
 
 #include <charconv>
@@ -201,6 +202,15 @@ std::vector<Param> paramTable() {
       floatParam("mine.entry_width", "m", 1.0, 20.0,
                  "Corridor width (entries and cross-cuts); must leave the vehicle its passage",
                  [](S& s) -> auto& { return s.mine.entry_width; }),
+      stringParam("mine.plan.file",
+                  "Mine-map file (GeoJSON, DXF, Shapefile, GeoPackage) to read the plan from "
+                  "instead of the grid, relative to the scenario file; empty: the grid",
+                  [](S& s) -> auto& { return s.mine.plan.file; }),
+      stringParam("mine.plan.units", "Unit of the plan file's coordinates and widths: m or ft",
+                  [](S& s) -> auto& { return s.mine.plan.units; }),
+      floatParam("mine.plan.corridor_width", "m", 0.0, 25.0,
+                 "Width of the plan's centre lines that give none (0: each must)",
+                 [](S& s) -> auto& { return s.mine.plan.corridor_width; }),
       floatParam("mine.seam_height", "m", 1.0, 6.0, "Mean floor-to-roof height",
                  [](S& s) -> auto& { return s.mine.seam_height; }),
       floatParam("mine.crosscut_angle_deg", "deg", 60.0, 120.0,
@@ -482,8 +492,11 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source,
   if (!s.matcher.in_sample && s.matcher.training_mines == 0)
     throw InputError(source + ": matcher.in_sample is false and matcher.training.mines is 0: "
                               "no protocol is left to grade");
+  if (s.mine.plan.units != "m" && s.mine.plan.units != "ft")
+    throw InputError(source + ": mine.plan.units is '" + s.mine.plan.units + "': m or ft");
   s.mine.min_passage = s.vehicle.width + 2.0 * s.vehicle.clearance;
   s.mine = worldgen::applyUniform(s.mine);
+  s.base_dir = std::filesystem::path(source).parent_path().string();
   return s;
 }
 

@@ -73,6 +73,9 @@ struct Scenario {
   MatcherScenario matcher;
   /// The mapper's declared parameters (mapper/settings.hpp), keys mapper.NAME.
   matcher::ParamValues mapper{mapper::mapperParams()};
+  /// The directory the scenario's relative paths (mine.plan.file) are read from: the scenario
+  /// file's own. Not a key.
+  std::string base_dir;
 };
 
 /// One declared key.

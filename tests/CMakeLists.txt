@@ -4,7 +4,8 @@ file(GLOB MINELOOP_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit
 add_executable(mineloop_tests ${MINELOOP_UNIT_TESTS})
 target_link_libraries(mineloop_tests PRIVATE mineloop_worldgen mineloop_sensors mineloop_robot mineloop_matcher mineloop_results mineloop_app mineloop_warnings
                       GTest::gtest GTest::gtest_main TBB::tbb
-                      pcl_io pcl_common)  # test_pcd_file.cpp writes PCDs in every encoding
+                      pcl_io pcl_common  # test_pcd_file.cpp writes PCDs in every encoding
+                      GDAL::GDAL)        # test_plan_file.cpp converts plans between formats
 target_include_directories(mineloop_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(mineloop_tests PRIVATE
   MINELOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

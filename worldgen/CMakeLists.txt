@@ -6,8 +6,9 @@ add_library(mineloop_worldgen
   mesh.cpp          # CGAL constrained Delaunay triangulation
   mesh_check.cpp    # CGAL Polygon_mesh_processing
   mine.cpp
+  plan_file.cpp     # plans from mine-map files (GDAL/OGR, GEOS buffers)
 )
-target_link_libraries(mineloop_worldgen PUBLIC mineloop_common PRIVATE mineloop_warnings mineloop_cgal)
+target_link_libraries(mineloop_worldgen PUBLIC mineloop_common PRIVATE mineloop_warnings mineloop_cgal GDAL::GDAL)
 # GCC 12 warns inside CGAL's Polygon_2 (a false -Wmaybe-uninitialized after inlining).
 # CGAL's arrangements (behind Polygon_set_2) downcast their DCEL records in a way UBSan's vptr
 # check reports inside CGAL's own headers; that one check is off for this file only.

@@ -4,6 +4,14 @@
 
 
 namespace mineloop::worldgen {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+}  // namespace
 
 std::vector<GvdObstacle> gvdObstacles(const Plan& plan) {
   std::vector<GvdObstacle> out;
@@ -18,24 +26,27 @@ Mine generateMine(const MineSettings& settings, std::uint64_t seed, const Genera
 
 Mine generateMine(const MineSettings& settings, const StressLayout& stress, std::uint64_t seed,
                   const GenerateOptions& options) {
-  using Clock = std::chrono::steady_clock;
-  auto since = [](Clock::time_point t0) {
-    return std::chrono::duration<double>(Clock::now() - t0).count();
-  };
-  Mine mine;
-  mine.stress = stress;
   auto t0 = Clock::now();
-  mine.plan = generatePlan(settings, stress, seed);
-  mine.timing.plan = since(t0);
+  Plan plan = generatePlan(settings, stress, seed);
+  const double plan_seconds = since(t0);
+  Mine mine = buildMine(std::move(plan), options);
+  mine.stress = stress;
+  mine.timing.plan = plan_seconds;
+  return mine;
+}
+
+Mine buildMine(Plan plan, const GenerateOptions& options) {
+  Mine mine;
+  mine.plan = std::move(plan);
   GvdSettings gvd = options.gvd;
-  if (gvd.naming_anchors.empty()) {
+  if (gvd.naming_anchors.empty() && mine.plan.source.empty()) {
     for (int i = 0; i <= mine.plan.settings.rows; ++i) {
       for (int j = 0; j <= mine.plan.settings.cols; ++j) {
         gvd.naming_anchors.push_back(mine.plan.crossingCenter(i, j));
       }
     }
   }
-  t0 = Clock::now();
+  auto t0 = Clock::now();
   mine.topology = computeTopology(gvdObstacles(mine.plan), gvd);
   mine.timing.topology = since(t0);
   t0 = Clock::now();

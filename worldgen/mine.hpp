@@ -36,6 +36,9 @@ struct GenerateOptions {
 Mine generateMine(const MineSettings& settings, std::uint64_t seed,
                   const GenerateOptions& options = {});
 
+/// The truth topology and mesh of a plan already made (a plan file's, say).
+Mine buildMine(Plan plan, const GenerateOptions& options = {});
+
 /// As above with an explicit stress layout (tests, reproduction).
 Mine generateMine(const MineSettings& settings, const StressLayout& stress, std::uint64_t seed,
                   const GenerateOptions& options = {});

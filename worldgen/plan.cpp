@@ -612,7 +612,15 @@ Plan generatePlan(const MineSettings& settings_in, const StressLayout& stress, s
   }
   plan.pillars = std::move(holes);
 
-  // --- passages between distinct obstacles, allowing for the roughness to come -------------
+  finishPlan(plan, s, seed);
+  return plan;
+}
+
+namespace {
+
+/// Every passage between distinct obstacles wide enough for the vehicle, allowing for the
+/// roughness to come.
+void checkPassages(const Plan& plan, const MineSettings& s) {
   {
     std::vector<const Obstacle*> all{&plan.boundary};
     for (const Obstacle& o : plan.pillars) all.push_back(&o);
@@ -633,18 +641,28 @@ Plan generatePlan(const MineSettings& settings_in, const StressLayout& stress, s
     }
   }
 
-  // --- multi-scale rib roughness -------------------------------------------------------------
+}
+
+/// Multi-scale rib roughness on every outline (stream "worldgen.ribs").
+void roughenRibs(Plan& plan, const MineSettings& s, std::uint64_t seed) {
   Rng rib_rng(seed, "worldgen.ribs");
   // Streams keyed by the obstacle's first cell, so one more stress feature elsewhere does
   // not change every rib.
   plan.boundary.outline =
       roughen(plan.boundary.outline, plan.boundary.edge_labels, rib_rng.fork(0).next(), s.roughness);
   for (Obstacle& o : plan.pillars) {
-    const auto cell = static_cast<std::uint64_t>(o.cells.front().first * s.cols + o.cells.front().second);
+    // A plan read from a file has no grid cells: its pillars are keyed by id.
+    const auto cell = o.cells.empty() ? static_cast<std::uint64_t>(s.rows) * s.cols + o.id
+                                      : static_cast<std::uint64_t>(o.cells.front().first * s.cols +
+                                                                   o.cells.front().second);
     o.outline = roughen(o.outline, o.edge_labels, rib_rng.fork(1 + cell).next(), s.roughness);
   }
 
-  // --- clutter -------------------------------------------------------------------------------
+}
+
+/// Props and cribs along the ribs, rubble on the floor, debris in front of each roof fall
+/// (stream "worldgen.clutter"); returns the floor mounds they make.
+std::vector<Mound> placeClutter(Plan& plan, const MineSettings& s, std::uint64_t seed) {
   std::vector<const Obstacle*> obstacles{&plan.boundary};
   for (const Obstacle& o : plan.pillars) obstacles.push_back(&o);
   std::vector<Box> boxes;
@@ -780,9 +798,11 @@ Plan generatePlan(const MineSettings& settings_in, const StressLayout& stress, s
     }
   }
 
-  plan.terrain = Terrain(Rng(seed, "worldgen.terrain").next(), s.seam_height, s.floor, s.roof,
-                         std::move(mounds));
+  return mounds;
+}
 
+/// The roughened outlines must still be simple polygons.
+void checkSimple(const Plan& plan) {
   // The roughened outlines must still be simple polygons.
   const std::string hint =
       " after roughening: lower mine.roughness.amplitude or raise mine.roughness.corner_spall";
@@ -792,7 +812,18 @@ Plan generatePlan(const MineSettings& settings_in, const StressLayout& stress, s
       throw InputError("the rib of obstacle " + std::to_string(o.id) + " self-intersects" + hint);
     }
   }
-  return plan;
+}
+
+}  // namespace
+
+void finishPlan(Plan& plan, const MineSettings& s, std::uint64_t seed) {
+  checkPassages(plan, s);
+  roughenRibs(plan, s, seed);
+  std::vector<Mound> mounds = placeClutter(plan, s, seed);
+  plan.terrain = Terrain(Rng(seed, "worldgen.terrain").next(), s.seam_height, s.floor, s.roof,
+                         std::move(mounds));
+
+  checkSimple(plan);
 }
 
 }  // namespace mineloop::worldgen

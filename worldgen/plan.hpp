@@ -22,6 +22,13 @@ struct MineSettings {
   double seam_height = 2.0;       ///< mean floor-to-roof height [m]
   double crosscut_angle_deg = 90; ///< angle between entries and cross-cuts [deg]
   bool uniform = false;           ///< no random variation at all (every intersection alike)
+  /// A plan read from a mine-map file instead of the grid (worldgen/plan_file.hpp): the grid
+  /// keys, variation and stress are then not used.
+  struct PlanFile {
+    std::string file;             ///< path, relative to the scenario file; empty: the grid
+    std::string units = "m";      ///< "m" or "ft"
+    double corridor_width = 0.0;  ///< [m] of centre lines that give none; 0: each must
+  } plan;
 
   struct Variation {
     double size_sigma = 0.04;         ///< relative std. dev. of pillar width and length
@@ -119,6 +126,10 @@ struct RoofFall {
 
 struct Plan {
   MineSettings settings;                 ///< as used (after `uniform` was applied)
+  /// The plan file it was read from, and the file's point that is (0, 0) here [m]; empty
+  /// for the generated grid (whose junctions are then named after its crossings).
+  std::string source;
+  Vec2 source_origin = Vec2::Zero();
   Obstacle boundary;                     ///< the outer rib
   std::vector<Obstacle> pillars;         ///< ids 1..n, boundary is id 0
   std::vector<ClutterItem> clutter;
@@ -146,6 +157,12 @@ StressLayout drawStressLayout(const MineSettings& settings, std::uint64_t seed);
 /// Builds the plan. Throws InputError on impossible geometry (passages narrower than
 /// `min_passage`, pillars overlapping each other or the boundary, a disconnected mine).
 Plan generatePlan(const MineSettings& settings, const StressLayout& stress, std::uint64_t seed);
+
+/// The steps every plan ends with, however its obstacles were made (generatePlan's grid, or
+/// a plan file): `plan.boundary` and `plan.pillars` hold the free space's rings with their
+/// edge labels. Checks the passages, roughens the ribs, places the clutter and builds the
+/// terrain from `settings` and `seed`; throws InputError on impossible geometry.
+void finishPlan(Plan& plan, const MineSettings& settings, std::uint64_t seed);
 
 /// Settings with `uniform` applied: every random variation, roughness and clutter set to 0.
 MineSettings applyUniform(MineSettings settings);

@@ -301,6 +301,24 @@ check "largest seed" expect_exit 0 "" generate "$default" -o "$work/seedmax" --s
 printf 'mine:\n  rows: {}\n' >"$work/maprows.yaml"
 check "map for a value key" expect_exit 2 "$work/bad-maprows" generate "$work/maprows.yaml" -o "$work/bad-maprows"
 
+# A plan from a mine-map file; a bad one exits 2 naming the file and the feature.
+check "plan from a file" expect_exit 0 "" generate "$src/scenarios/plan_example.yaml" -o "$work/plan"
+check "plan's truth" grep -q '6 of degree 3, 2 of degree 4' "$work/last.out"
+check "plan's origin" grep -q '"source"' "$work/plan/plan.json"
+mkdir -p "$work/plans"
+cat >"$work/plans/pieces.geojson" <<'JSON'
+{"type":"FeatureCollection","features":[
+{"type":"Feature","properties":{"Layer":"corridors_6"},"geometry":{"type":"LineString","coordinates":[[0,0],[50,0]]}},
+{"type":"Feature","properties":{"Layer":"corridors_6"},"geometry":{"type":"LineString","coordinates":[[0,40],[50,40]]}}]}
+JSON
+printf 'mine:\n  plan:\n    file: plans/pieces.geojson\n' >"$work/pieces.yaml"
+check "plan in pieces" expect_exit 2 "$work/bad-pieces" generate "$work/pieces.yaml" -o "$work/bad-pieces"
+check "plan in pieces named" grep -q "pieces.geojson: the corridor network is in 2 pieces" "$work/last.err"
+printf 'mine:\n  plan:\n    file: plans/none.geojson\n' >"$work/noplan.yaml"
+check "plan file missing" expect_exit 2 "$work/bad-noplan" generate "$work/noplan.yaml" -o "$work/bad-noplan"
+check "plan units" expect_exit 2 "$work/bad-units" generate "$src/scenarios/plan_example.yaml" \
+  -o "$work/bad-units" --set mine.plan.units=yd
+
 # Sensors: one stationary pose in the default mine (entries along y = 2.75 m).
 check "scan" expect_exit 0 "" scan "$default" --pose 20,2.75,0 -o "$work/s1"
 for f in scan2d.pcd scan2d.ply scan3d.pcd scan3d.ply scan2d.png summary.json; do
