@@ -58,8 +58,7 @@ worldgen::Mine generateForScenario(const Scenario& scenario) {
   const worldgen::PlanOutline outline =
       worldgen::readPlanOutline(bytes.str(), path.string(), settings);
   worldgen::Plan plan = worldgen::planFromOutline(outline, scenario.mine, scenario.seed);
-  plan.source = file.file;
-  plan.source_origin = outline.origin;
+  plan.source = file.file;  // as the scenario gives it, wherever the run is made from
   return worldgen::buildMine(std::move(plan), options);
 }
 

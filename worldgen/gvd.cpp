@@ -302,7 +302,7 @@ struct VertexRef {
   int index;
 };
 
-RawGraph buildRawGraph(const std::vector<GvdObstacle>& obstacles) {
+RawGraph buildRawGraph(const std::vector<GvdObstacle>& obstacles, double same_rib_ratio) {
   std::vector<K::Point_2> points;
   std::vector<std::pair<std::size_t, std::size_t>> indices;
   std::unordered_map<PointKey, VertexRef, PointKeyHash> where;
@@ -329,6 +329,14 @@ RawGraph buildRawGraph(const std::vector<GvdObstacle>& obstacles) {
 
   SDG sdg;
   sdg.insert_segments(points.begin(), points.end(), indices.begin(), indices.end());
+  // Arc length [m] along each outline at each of its vertices, the last entry its perimeter.
+  std::vector<std::vector<double>> along(obstacles.size());
+  for (std::size_t oi = 0; oi < obstacles.size(); ++oi) {
+    const Polygon2& r = obstacles[oi].outline;
+    along[oi].assign(r.size() + 1, 0.0);
+    for (std::size_t k = 0; k < r.size(); ++k)
+      along[oi][k + 1] = along[oi][k] + (r[(k + 1) % r.size()] - r[k]).norm();
+  }
 
   // The label of a site: the solid its rib edge came from (an edge's label; a vertex takes
   // the label of the edge that starts at it).
@@ -358,6 +366,38 @@ RawGraph buildRawGraph(const std::vector<GvdObstacle>& obstacles) {
       p.b = Vec2(site.target().x(), site.target().y());
     }
     return p;
+  };
+
+  // Where a site lies along its outline: [from, to] in arc length [m], and its obstacle.
+  auto span = [&](SDG::Vertex_handle v, int& obstacle) {
+    const SDG::Site_2 site = v->site();
+    if (site.is_point()) {
+      const VertexRef r = where.at(PointKey{site.point().x(), site.point().y()});
+      obstacle = r.obstacle;
+      return std::pair{along[r.obstacle][r.index], along[r.obstacle][r.index]};
+    }
+    const VertexRef a = where.at(PointKey{site.source().x(), site.source().y()});
+    const VertexRef b = where.at(PointKey{site.target().x(), site.target().y()});
+    obstacle = a.obstacle;
+    const int n = static_cast<int>(obstacles[a.obstacle].outline.size());
+    const int first = b.index == (a.index + 1) % n ? a.index : b.index;
+    return std::pair{along[a.obstacle][first], along[a.obstacle][first + 1]};
+  };
+  // Two sites of one outline farther apart along it, the shorter way round, than
+  // same_rib_ratio times their distance across the free space (twice the clearance of the
+  // edge's Voronoi vertex).
+  auto farAlongRib = [&](SDG::Face_handle f, SDG::Vertex_handle v1, SDG::Vertex_handle v2) {
+    int o1 = 0, o2 = 0;
+    const auto [a0, a1] = span(v1, o1);
+    const auto [b0, b1] = span(v2, o2);
+    if (o1 != o2) return false;
+    const double perimeter = along[o1].back();
+    const double gap = std::max({0.0, b0 - a1, a0 - b1});
+    const double round = std::max(0.0, perimeter - std::max(a1, b1) + std::min(a0, b0));
+    const K::Point_2 c = sdg.primal(f);
+    const Vec2 x(c.x(), c.y());
+    if (!x.allFinite()) return false;
+    return std::min(gap, round) > same_rib_ratio * 2.0 * plainSite(v1).distance(x);
   };
 
   Vec2 box_lo = obstacles.front().outline.front(), box_hi = box_lo;
@@ -404,7 +444,9 @@ RawGraph buildRawGraph(const std::vector<GvdObstacle>& obstacles) {
     const SDG::Face_handle n = f->neighbor(i);
     if (sdg.is_infinite(f) || sdg.is_infinite(n)) continue;
     const SDG::Vertex_handle v1 = f->vertex(SDG::ccw(i)), v2 = f->vertex(SDG::cw(i));
-    if (labelOf(v1) == labelOf(v2)) continue;  // two faces of one body: no GVD edge
+    // Two faces of one body have no GVD edge between them, unless they are far apart along it.
+    if (labelOf(v1) == labelOf(v2) && !(same_rib_ratio > 0.0 && farAlongRib(f, v1, v2)))
+      continue;
     const int a = indexOf(f), b = indexOf(n);
     if (a == b) continue;
     g.adjacency[a].push_back(b);
@@ -638,7 +680,7 @@ double clearanceAt(const std::vector<GvdObstacle>& obstacles, const Vec2& p) {
 }
 
 Topology computeTopology(const std::vector<GvdObstacle>& obstacles, const GvdSettings& settings) {
-  const RawGraph full = buildRawGraph(obstacles);
+  const RawGraph full = buildRawGraph(obstacles, settings.same_rib_ratio);
   Topology topo;
   topo.gvd_vertices = static_cast<int>(full.position.size());
   for (auto [a, b] : full.edges) {

@@ -27,6 +27,13 @@ struct GvdSettings {
   /// Junction ids follow the nearest of these points (e.g. the nominal grid crossings in
   /// row-major order), then x, then y; empty means by x, then y.
   std::vector<Vec2> naming_anchors;
+  /// Also keep the Voronoi edges between two parts of one rib that lie farther apart along
+  /// the rib than this many times their distance across the free space (0: never). A
+  /// corridor whose two sides are one continuous rib (a dead-end stub off the outer rib, a
+  /// room inside it) then has its GVD; a corner, where the ratio is about 1, has none.
+  /// Plans read from files use it; the generated grid does not need it (its dead ends are
+  /// roof falls, solids of their own).
+  double same_rib_ratio = 0.0;
 };
 
 /// A corridor intersection: a cluster of GVD meet points.

@@ -7,6 +7,11 @@ namespace mineloop::worldgen {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+/// GvdSettings::same_rib_ratio for plans read from files: a corner's two ribs are about once
+/// their distance apart along the rib, a dead-end corridor's two sides at least pi / 2 times
+/// at its end and more with every metre back from it; 3 keeps a dead end's GVD up to about
+/// 0.7 widths from its end.
+constexpr double kRibRatio = 3.0;
 double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
@@ -46,6 +51,8 @@ Mine buildMine(Plan plan, const GenerateOptions& options) {
       }
     }
   }
+  // A plan from a file may have corridors whose two sides are one rib.
+  if (!mine.plan.source.empty() && gvd.same_rib_ratio == 0.0) gvd.same_rib_ratio = kRibRatio;
   auto t0 = Clock::now();
   mine.topology = computeTopology(gvdObstacles(mine.plan), gvd);
   mine.timing.topology = since(t0);

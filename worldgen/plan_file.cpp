@@ -234,6 +234,7 @@ PlanOutline readPlanOutline(const std::string& bytes, const std::string& name,
                      "is one form or the other");
   const double scale = settings.metres_per_unit;
   PlanOutline out;
+  out.source = name;
   out.features = features.size();
   if (corridors.empty())
     pillarsForm(boundary, pillars, name, scale, out);
@@ -260,6 +261,8 @@ PlanOutline readPlanOutline(const std::string& bytes, const std::string& name,
 Plan planFromOutline(const PlanOutline& outline, const MineSettings& settings, std::uint64_t seed) {
   Plan plan;
   plan.settings = settings;
+  plan.source = outline.source;
+  plan.source_origin = outline.origin;
   plan.boundary.id = 0;
   plan.boundary.kind = ObstacleKind::kBoundary;
   plan.boundary.outline = outline.boundary;

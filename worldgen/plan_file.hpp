@@ -22,6 +22,7 @@ struct PlanFileSettings {
 
 /// The free space of a plan read from a file, in metres, moved to a local origin.
 struct PlanOutline {
+  std::string source;               ///< the file's name, as given
   std::string form;                 ///< "pillars" or "corridors"
   Polygon2 boundary;                ///< inside of the outer rib, counter-clockwise
   std::vector<Polygon2> pillars;    ///< counter-clockwise, by centroid (x, then y)
@@ -38,7 +39,8 @@ PlanOutline readPlanOutline(const std::string& bytes, const std::string& name,
                             const PlanFileSettings& settings);
 
 /// A plan from an outline: the boundary and pillars as obstacles (ids 1.. in the outline's
-/// order), then finishPlan with `settings` (roughness, clutter, terrain) and `seed`.
+/// order), then finishPlan with `settings` (roughness, clutter, terrain) and `seed`. Its
+/// `source` is the outline's: buildMine then looks for corridors whose two sides are one rib.
 Plan planFromOutline(const PlanOutline& outline, const MineSettings& settings, std::uint64_t seed);
 
 }  // namespace mineloop::worldgen

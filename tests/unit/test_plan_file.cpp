@@ -66,15 +66,18 @@ std::string convert(const std::string& text, const char* format, const char* ext
 TEST(PlanFile, ExamplePanelHasItsGridTopologyAtALocalOrigin) {
   const PlanOutline o = readPlanOutline(examplePanel(), "example_panel.geojson", {});
   EXPECT_EQ(o.form, "corridors");
-  EXPECT_EQ(o.features, 7u);
+  EXPECT_EQ(o.features, 8u);
   EXPECT_NEAR(o.origin.x(), 585000.0 - 3.0, 1e-6);  // the outer rib, half a width out
   EXPECT_NEAR(o.origin.y(), 4470000.0 - 3.0, 1e-6);
   const auto t = topologyOf(o);
-  // 3 entries x 4 crosscuts: 6 pillars, the 4 outer corners bends, 6 T and 2 X crossings.
+  // 3 entries x 4 crosscuts: 6 pillars, the 4 outer corners bends, 6 T and 2 X crossings;
+  // the butt entry off the east crosscut a dead end (a stub: it adds no degree, as a roof
+  // fall's does not), though its two ribs are one rib.
   EXPECT_EQ(t.at("pillars"), 6);
   EXPECT_EQ(t.at("degree 3"), 6);
   EXPECT_EQ(t.at("degree 4"), 2);
   EXPECT_EQ(t.at("bends"), 4);
+  EXPECT_EQ(t.at("dead ends"), 1);
 }
 
 TEST(PlanFile, DxfAndGeoPackageConvertedByGdalGiveTheSameMine) {
@@ -91,16 +94,17 @@ TEST(PlanFile, DxfAndGeoPackageConvertedByGdalGiveTheSameMine) {
 TEST(PlanFile, APlanInFeetIsScaledAndCaughtWhenNotSaidSo) {
   // The panel with 60-unit corridors: 60 m is no corridor (the unit check), 60 ft is 18.3 m.
   std::string feet = examplePanel();
-  for (std::size_t at = feet.find("corridors_6"); at != std::string::npos;
-       at = feet.find("corridors_6", at + 1))
-    feet.replace(at, 11, "corridor_60");
+  for (const auto& [from, to] : {std::pair{"corridors_6", "corridor_60"}, {"corridors_5", "corridor_50"}})
+    for (std::size_t at = feet.find(from); at != std::string::npos; at = feet.find(from, at + 1))
+      feet.replace(at, 11, to);
   EXPECT_THROW(readPlanOutline(feet, "feet.geojson", {}), InputError);
   PlanFileSettings ft;
   ft.metres_per_unit = 0.3048;
   const PlanOutline o = readPlanOutline(feet, "feet.geojson", ft);
   Vec2 hi = o.boundary.front();
   for (const Vec2& v : o.boundary) hi = hi.cwiseMax(v);
-  EXPECT_NEAR(hi.x(), (120.0 + 60.0) * 0.3048, 1e-6);  // 120 ft long plus two half widths
+  // From 30 ft below the first entry to 30 ft above the third, at 60 ft: the straight ribs.
+  EXPECT_NEAR(hi.y(), (30.0 + 60.0 + 30.0) * 0.3048, 1e-6);
 }
 
 /// readPlanOutline of a GeoJSON feature collection made of `features`, expected to throw an
