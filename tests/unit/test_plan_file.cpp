@@ -26,10 +26,10 @@ std::string slurp(const std::string& path) {
 std::string examplePanel() { return slurp(MINELOOP_SOURCE_DIR "/scenarios/plans/example_panel.geojson"); }
 
 /// The degree of each junction, counted, plus bends, dead ends and cycles.
-std::map<std::string, int> topologyOf(const PlanOutline& outline) {
+std::map<std::string, int> topologyOf(const PlanOutline& outline, std::uint64_t seed = 7) {
   MineSettings s;
   s.min_passage = 1.6;
-  const Mine mine = buildMine(planFromOutline(outline, s, 7));
+  const Mine mine = buildMine(planFromOutline(outline, s, seed));
   std::map<std::string, int> t;
   for (const Junction& j : mine.topology.junctions) ++t["degree " + std::to_string(j.degree)];
   t["bends"] = static_cast<int>(mine.topology.bends.size());
@@ -78,6 +78,19 @@ TEST(PlanFile, ExamplePanelHasItsGridTopologyAtALocalOrigin) {
   EXPECT_EQ(t.at("degree 4"), 2);
   EXPECT_EQ(t.at("bends"), 4);
   EXPECT_EQ(t.at("dead ends"), 1);
+}
+
+TEST(PlanFile, TheTracedNioshSrCourseKeepsItsTopology) {
+  // scenarios/plans/README.md compares these with DARPA's graph of the course.
+  PlanFileSettings s;
+  s.default_width = 5.0;  // scenarios/niosh_sr.yaml
+  const PlanOutline o = readPlanOutline(
+      slurp(MINELOOP_SOURCE_DIR "/scenarios/plans/niosh_sr.geojson"), "niosh_sr.geojson", s);
+  const auto t = topologyOf(o, 2019);  // the scenario's seed: the ribs' roughness moves bends
+  EXPECT_EQ(t.at("degree 3"), 28);
+  EXPECT_EQ(t.at("degree 4"), 7);
+  EXPECT_EQ(t.at("dead ends"), 14);
+  EXPECT_EQ(t.at("bends"), 11);
 }
 
 TEST(PlanFile, DxfAndGeoPackageConvertedByGdalGiveTheSameMine) {
