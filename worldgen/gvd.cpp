@@ -384,9 +384,11 @@ RawGraph buildRawGraph(const std::vector<GvdObstacle>& obstacles, double same_ri
     return std::pair{along[a.obstacle][first], along[a.obstacle][first + 1]};
   };
   // Two sites of one outline farther apart along it, the shorter way round, than
-  // same_rib_ratio times their distance across the free space (twice the clearance of the
-  // edge's Voronoi vertex).
-  auto farAlongRib = [&](SDG::Face_handle f, SDG::Vertex_handle v1, SDG::Vertex_handle v2) {
+  // same_rib_ratio times their distance across the free space (twice the larger clearance
+  // of the edge's two Voronoi vertices: which face the edge is reported from follows the
+  // faces' places in memory, so both ends are used alike).
+  auto farAlongRib = [&](SDG::Face_handle f, SDG::Face_handle n, SDG::Vertex_handle v1,
+                         SDG::Vertex_handle v2) {
     int o1 = 0, o2 = 0;
     const auto [a0, a1] = span(v1, o1);
     const auto [b0, b1] = span(v2, o2);
@@ -394,10 +396,14 @@ RawGraph buildRawGraph(const std::vector<GvdObstacle>& obstacles, double same_ri
     const double perimeter = along[o1].back();
     const double gap = std::max({0.0, b0 - a1, a0 - b1});
     const double round = std::max(0.0, perimeter - std::max(a1, b1) + std::min(a0, b0));
-    const K::Point_2 c = sdg.primal(f);
-    const Vec2 x(c.x(), c.y());
-    if (!x.allFinite()) return false;
-    return std::min(gap, round) > same_rib_ratio * 2.0 * plainSite(v1).distance(x);
+    double clearance = 0.0;
+    for (const SDG::Face_handle face : {f, n}) {
+      const K::Point_2 c = sdg.primal(face);
+      const Vec2 x(c.x(), c.y());
+      if (!x.allFinite()) return false;
+      clearance = std::max(clearance, plainSite(v1).distance(x));
+    }
+    return std::min(gap, round) > same_rib_ratio * 2.0 * clearance;
   };
 
   Vec2 box_lo = obstacles.front().outline.front(), box_hi = box_lo;
@@ -445,7 +451,7 @@ RawGraph buildRawGraph(const std::vector<GvdObstacle>& obstacles, double same_ri
     if (sdg.is_infinite(f) || sdg.is_infinite(n)) continue;
     const SDG::Vertex_handle v1 = f->vertex(SDG::ccw(i)), v2 = f->vertex(SDG::cw(i));
     // Two faces of one body have no GVD edge between them, unless they are far apart along it.
-    if (labelOf(v1) == labelOf(v2) && !(same_rib_ratio > 0.0 && farAlongRib(f, v1, v2)))
+    if (labelOf(v1) == labelOf(v2) && !(same_rib_ratio > 0.0 && farAlongRib(f, n, v1, v2)))
       continue;
     const int a = indexOf(f), b = indexOf(n);
     if (a == b) continue;
@@ -715,6 +721,9 @@ Topology computeTopology(const std::vector<GvdObstacle>& obstacles, const GvdSet
     std::vector<int> new_id;
     g = compact(full, removed, &new_id);
     for (const auto& [chain, branch] : cut) {
+      // A piece of GVD joined to nothing (two tips): with same-rib edges, the few kept past
+      // where a dead end's GVD stops. It is no corridor and no dead end.
+      if (settings.same_rib_ratio > 0.0 && (branch < 0 || removed[branch])) continue;
       Stub st;
       std::vector<Vec2> line;
       for (std::size_t k = 0; k < chain.size(); ++k) {

@@ -36,6 +36,16 @@ std::string lower(std::string s) {
   return s;
 }
 
+/// GDAL's and GEOS's messages (a self-intersection's warning, say) silenced on this thread
+/// while it lives: the library prints nothing, its errors say what is wrong.
+class QuietGdal {
+ public:
+  QuietGdal() { CPLPushErrorHandler(CPLQuietErrorHandler); }
+  ~QuietGdal() { CPLPopErrorHandler(); }
+  QuietGdal(const QuietGdal&) = delete;
+  QuietGdal& operator=(const QuietGdal&) = delete;
+};
+
 /// The file's bytes as a GDAL in-memory file for as long as this lives.
 class MemoryFile {
  public:
@@ -69,10 +79,8 @@ std::vector<Feature> readFeatures(const std::string& bytes, const std::string& n
   static std::once_flag registered;
   std::call_once(registered, [] { GDALAllRegister(); });
   const MemoryFile file(bytes, name);
-  CPLPushErrorHandler(CPLQuietErrorHandler);
   GDALDatasetUniquePtr ds(GDALDataset::Open(file.path().c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY,
                                             nullptr, nullptr, nullptr));
-  CPLPopErrorHandler();
   if (!ds) throw InputError(name + ": not a vector file GDAL can read (or corrupt)");
   std::vector<Feature> out;
   for (OGRLayer* layer : ds->GetLayers()) {
@@ -219,6 +227,7 @@ Vec2 centroid(const Polygon2& p) {
 
 PlanOutline readPlanOutline(const std::string& bytes, const std::string& name,
                             const PlanFileSettings& settings) {
+  const QuietGdal quiet;
   const std::vector<Feature> features = readFeatures(bytes, name);
   std::vector<const Feature*> boundary, pillars, corridors;
   for (const Feature& f : features) {

@@ -81,7 +81,10 @@ TEST(PlanFile, ExamplePanelHasItsGridTopologyAtALocalOrigin) {
 }
 
 TEST(PlanFile, TheTracedNioshSrCourseKeepsItsTopology) {
-  // scenarios/plans/README.md compares these with DARPA's graph of the course.
+  // scenarios/plans/README.md compares these with DARPA's graph of the course. Run after the
+  // example panel's mine, this also checks that the truth does not depend on what the process
+  // made before (it did, by an edge, when the same-rib test read one end of a Voronoi edge:
+  // which end CGAL reports follows the faces' places in memory).
   PlanFileSettings s;
   s.default_width = 5.0;  // scenarios/niosh_sr.yaml
   const PlanOutline o = readPlanOutline(
