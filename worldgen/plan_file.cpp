@@ -99,6 +99,15 @@ std::vector<Feature> readFeatures(const std::string& bytes, const std::string& n
   return out;
 }
 
+/// A closed ring in metres, counter-clockwise, without its closing point.
+Polygon2 ringOf(const OGRLinearRing& ring, double scale) {
+  Polygon2 out;
+  for (int k = 0; k + 1 < ring.getNumPoints(); ++k)
+    out.emplace_back(ring.getX(k) * scale, ring.getY(k) * scale);
+  if (signedArea(out) < 0.0) std::reverse(out.begin(), out.end());
+  return out;
+}
+
 /// A closed outline from a polygon, or from a closed polyline (DXF), in metres.
 Polygon2 ringOf(const Feature& f, const std::string& name, double scale) {
   const OGRGeometry* g = f.geometry.get();
@@ -124,25 +133,20 @@ Polygon2 ringOf(const Feature& f, const std::string& name, double scale) {
   OGRPolygon check;
   check.addRing(&lr);
   if (!check.IsValid()) throw InputError(name + ": " + f.where + " self-intersects");
-  Polygon2 out;
-  for (int k = 0; k + 1 < ring->getNumPoints(); ++k)
-    out.emplace_back(ring->getX(k) * scale, ring->getY(k) * scale);
-  if (signedArea(out) < 0.0) std::reverse(out.begin(), out.end());
-  return out;
-}
-
-Polygon2 ringOf(const OGRLinearRing& ring, double scale) {
-  Polygon2 out;
-  for (int k = 0; k + 1 < ring.getNumPoints(); ++k)
-    out.emplace_back(ring.getX(k) * scale, ring.getY(k) * scale);
-  if (signedArea(out) < 0.0) std::reverse(out.begin(), out.end());
-  return out;
+  return ringOf(lr, scale);
 }
 
 std::string fmt(double v) {
   std::ostringstream s;
   s << v;
   return s.str();
+}
+
+/// The area an outline encloses: a polygon as it is, a closed polyline made one.
+std::unique_ptr<OGRGeometry> areaOf(const OGRGeometry& outline) {
+  return std::unique_ptr<OGRGeometry>(wkbFlatten(outline.getGeometryType()) == wkbPolygon
+                                          ? outline.clone()
+                                          : OGRGeometryFactory::forceToPolygon(outline.clone()));
 }
 
 /// The pillars form: one boundary, pillars inside it apart from each other.
@@ -156,15 +160,10 @@ void pillarsForm(const std::vector<const Feature*>& boundary,
   out.boundary = ringOf(*boundary[0], name, scale);
   std::vector<std::unique_ptr<OGRGeometry>> shapes;
   const OGRGeometry* outer = boundary[0]->geometry.get();
-  std::unique_ptr<OGRGeometry> outer_area(wkbFlatten(outer->getGeometryType()) == wkbPolygon
-                                              ? outer->clone()
-                                              : OGRGeometryFactory::forceToPolygon(outer->clone()));
+  const std::unique_ptr<OGRGeometry> outer_area = areaOf(*outer);
   for (const Feature* p : pillars) {
     out.pillars.push_back(ringOf(*p, name, scale));
-    std::unique_ptr<OGRGeometry> shape(
-        wkbFlatten(p->geometry->getGeometryType()) == wkbPolygon
-            ? p->geometry->clone()
-            : OGRGeometryFactory::forceToPolygon(p->geometry->clone()));
+    std::unique_ptr<OGRGeometry> shape = areaOf(*p->geometry);
     if (!shape->Within(outer_area.get()))
       throw InputError(name + ": " + p->where + " is not inside the boundary");
     for (std::size_t k = 0; k < shapes.size(); ++k)
