@@ -1,6 +1,7 @@
 # The app layer: config parsing, stage orchestration and every file the project writes.
 add_library(mineloop_app
   scenario.cpp
+  sensor_list.cpp
   output.cpp
   plan_json.cpp
   map_figure.cpp

@@ -131,23 +131,24 @@ CloudColumns lidarCloud(const sensors::MovingScan& scan, const std::vector<Eigen
   return c;
 }
 
-/// The lidar of `scan --sensor`, 1 m above the vehicle's origin, one rotation from the pose
-/// while driving straight ahead: the raw cloud and the one de-skewed to the rotation's start
-/// (with the true motion: `scan` has no odometry).
+/// One spinning lidar of the list (or of `scan --sensor`), one rotation from the pose while
+/// driving straight ahead at `speed`: the raw cloud and the one de-skewed to the rotation's
+/// start (with the true motion: `scan` has no odometry), as lidar_NAME.pcd and _deskewed.pcd.
 nlohmann::json scanLidar(const Scenario& scenario, const sensors::RaycastScene& scene,
-                         const Eigen::Isometry3d& T_world_vehicle, const LidarRequest& request,
+                         const Eigen::Isometry3d& T_world_vehicle, const MountedSensor& mounted,
+                         double speed, const std::string& name, std::uint64_t stream,
                          OutputSet& files) {
-  sensors::SpinningLidarSettings settings = sensors::spinningLidarPreset(request.model);
-  settings.T_vehicle_sensor.translation() = Eigen::Vector3d(0.0, 0.0, 1.0);
-  const sensors::SpinningLidar lidar(settings);
+  const sensors::SpinningLidar lidar(SensorSettings::lidarAt(mounted));
+  const LidarRequest request{mounted.model, speed};
   const sensors::PoseAt drive = [&](double t) {
     Eigen::Isometry3d T = T_world_vehicle;
     T.translation() += request.speed * t * T_world_vehicle.linear().col(0);
     return T;
   };
-  const sensors::MovingScan scan = sensors::scanMoving(lidar, scene, drive, 0.0, scenario.seed, 4);
-  files.add("lidar_" + request.model + ".pcd", encodePcd(lidarCloud(scan, scan.points)));
-  files.add("lidar_" + request.model + "_deskewed.pcd",
+  const sensors::MovingScan scan =
+      sensors::scanMoving(lidar, scene, drive, 0.0, scenario.seed, stream);
+  files.add("lidar_" + name + ".pcd", encodePcd(lidarCloud(scan, scan.points)));
+  files.add("lidar_" + name + "_deskewed.pcd",
             encodePcd(lidarCloud(scan, sensors::deskew(scan, lidar.T_vehicle_sensor(), drive, 0.0))));
   return {{"model", request.model}, {"rays", scan.rays}, {"returns", scan.size()},
           {"speed_m_s", request.speed}, {"period_s", lidar.scanPeriod()},
@@ -168,7 +169,7 @@ bool inFreeSpace(const worldgen::Plan& plan, const Vec2& p) {
 }  // namespace
 
 ScanResult runScan(const Scenario& scenario, double x, double y, double yaw_deg,
-                   const LidarRequest& lidar) {
+                   const LidarRequest& request) {
   ScanResult r;
   r.mine = generateForScenario(scenario);
   const worldgen::Plan& plan = r.mine.plan;
@@ -195,22 +196,41 @@ ScanResult runScan(const Scenario& scenario, double x, double y, double yaw_deg,
           .toRotationMatrix();
 
   const sensors::RaycastScene scene(r.mine.mesh);
-  const sensors::Lms200 front(scenario.sensor.at(scenario.sensor.front));
-  const sensors::Lms200 back(scenario.sensor.at(scenario.sensor.back));
-  // Streams: 0/1 the 2D scans of the front/back laser, 2/3 their 3D sweeps.
-  r.scan2d_front = front.scan2d(scene, T_world_vehicle, scenario.seed, 0);
-  r.scan2d_back = back.scan2d(scene, T_world_vehicle, scenario.seed, 1);
-  r.scan3d_front = front.scan3d(scene, T_world_vehicle, scenario.seed, 2);
-  r.scan3d_back = back.scan3d(scene, T_world_vehicle, scenario.seed, 3);
+  // The lms200s of the list in order, laser k of n: stream k its 2D scan, n + k its 3D sweep;
+  // the lidars after them (Groundhog's pair: 0/1 the 2D scans, 2/3 the sweeps, 4 a lidar).
+  std::vector<sensors::Lms200> lasers;
+  std::vector<MountedSensor> lidars;
+  std::vector<LaserMount> mounts;
+  for (const MountedSensor& m : scenario.sensor.mounted) {
+    if (m.isLaser()) {
+      lasers.emplace_back(scenario.sensor.at(m.mount));
+      mounts.push_back(m.mount);
+    } else {
+      lidars.push_back(m);
+    }
+  }
+  if (!request.model.empty()) lidars.push_back({request.model, {0.0, 0.0, 1.0, 0.0}});
+  const std::size_t n = lasers.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    r.scan2d.push_back(lasers[k].scan2d(scene, T_world_vehicle, scenario.seed, k));
+    r.scan3d.push_back(lasers[k].scan3d(scene, T_world_vehicle, scenario.seed, n + k));
+  }
   r.T_world_vehicle = T_world_vehicle;
 
-  const CloudColumns cloud2d = cloudOf({{0, &r.scan2d_front}, {1, &r.scan2d_back}});
-  const CloudColumns cloud3d = cloudOf({{0, &r.scan3d_front}, {1, &r.scan3d_back}});
+  std::vector<std::pair<int, const sensors::LaserScan*>> of2d, of3d;
+  for (std::size_t k = 0; k < n; ++k) {
+    of2d.emplace_back(static_cast<int>(k), &r.scan2d[k]);
+    of3d.emplace_back(static_cast<int>(k), &r.scan3d[k]);
+  }
+  const CloudColumns cloud2d = cloudOf(of2d);
+  const CloudColumns cloud3d = cloudOf(of3d);
   r.files.add("scenario.resolved.yaml", resolvedYaml(scenario));
-  r.files.add("scan2d.pcd", encodePcd(cloud2d));
-  r.files.add("scan2d.ply", encodePointPly(cloud2d));
-  r.files.add("scan3d.pcd", encodePcd(cloud3d));
-  r.files.add("scan3d.ply", encodePointPly(cloud3d));
+  if (n > 0) {
+    r.files.add("scan2d.pcd", encodePcd(cloud2d));
+    r.files.add("scan2d.ply", encodePointPly(cloud2d));
+    r.files.add("scan3d.pcd", encodePcd(cloud3d));
+    r.files.add("scan3d.ply", encodePointPly(cloud3d));
+  }
 
   // Top-down: the 2D scan over the plan, in the true frame.
   MapCanvas canvas = drawMap(r.mine, scenario.name + " SCAN");
@@ -243,10 +263,22 @@ ScanResult runScan(const Scenario& scenario, double x, double y, double yaw_deg,
     return nlohmann::json{{"lines", s.lines}, {"beams", s.beams}, {"returns", valid},
                           {"mixed", mixed}, {"dust", dust}, {"dropouts", dropout}};
   };
-  summary["scan2d"] = {{"front", stats(r.scan2d_front)}, {"back", stats(r.scan2d_back)}};
-  summary["scan3d"] = {{"front", stats(r.scan3d_front)}, {"back", stats(r.scan3d_back)}};
-  if (!lidar.model.empty())
-    summary["lidar"] = scanLidar(scenario, scene, T_world_vehicle, lidar, r.files);
+  // Groundhog's pair keeps its names; any other list numbers its lasers.
+  const bool groundhog = n == 2 && mounts[0].yaw_deg == 0.0 && mounts[1].yaw_deg == 180.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::string name = groundhog ? (k == 0 ? "front" : "back") : "laser" + std::to_string(k);
+    summary["scan2d"][name] = stats(r.scan2d[k]);
+    summary["scan3d"][name] = stats(r.scan3d[k]);
+  }
+  for (std::size_t j = 0; j < lidars.size(); ++j) {
+    std::size_t same = 0;
+    for (std::size_t i = 0; i < j; ++i) same += lidars[i].model == lidars[j].model;
+    const std::string name = lidars[j].model + (same ? "_" + std::to_string(same) : "");
+    const nlohmann::json l = scanLidar(scenario, scene, T_world_vehicle, lidars[j],
+                                       request.speed, name, 2 * n + j, r.files);
+    if (lidars.size() == 1) summary["lidar"] = l;
+    else summary["lidar"][name] = l;
+  }
   r.files.add("summary.json", summary.dump(2) + "\n");
   return r;
 }

@@ -38,7 +38,8 @@ struct LidarRequest {
 struct ScanResult {
   worldgen::Mine mine;
   Eigen::Isometry3d T_world_vehicle = Eigen::Isometry3d::Identity();
-  sensors::LaserScan scan2d_front, scan2d_back, scan3d_front, scan3d_back;
+  /// One per lms200 of the scenario's sensors, in list order.
+  std::vector<sensors::LaserScan> scan2d, scan3d;
   OutputSet files;  ///< scan2d/scan3d .pcd and .ply (vehicle frame), scan2d.png, summary.json
 };
 

@@ -14,6 +14,9 @@ namespace mineloop::app {
 
 using mineloop::fixed;
 
+/// The shortest text that reads back as v, with ".0" on whole numbers ("0.85", "180.0").
+std::string shortest(double v);
+
 /// Wall time since t0 [s].
 double secondsSince(std::chrono::steady_clock::time_point t0);
 

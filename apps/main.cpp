@@ -2,6 +2,7 @@
 // bad input into a message and exit code 2.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <charconv>
 #include <cstdint>
 #include <cstdio>
@@ -97,10 +98,13 @@ int scan(const Common& c, const std::string& pose_text, const mineloop::app::Lid
   if (!(lidar.speed >= 0.0 && lidar.speed <= 10.0))
     throw mineloop::InputError("--speed " + std::to_string(lidar.speed) +
                                ": expected 0 to 10 m/s");
-  if (lidar.speed > 0.0 && lidar.model.empty())
-    throw mineloop::InputError("--speed drives a spinning lidar: give --sensor too");
   if (!lidar.model.empty()) mineloop::sensors::spinningLidarPreset(lidar.model);  // known?
   const Scenario scenario = loadScenarioFile(c.scenario, c.sets, c.checkedSeed());
+  const bool listed = std::any_of(scenario.sensor.mounted.begin(), scenario.sensor.mounted.end(),
+                                  [](const MountedSensor& m) { return !m.isLaser(); });
+  if (lidar.speed > 0.0 && lidar.model.empty() && !listed)
+    throw mineloop::InputError(
+        "--speed drives a spinning lidar: give --sensor, or a lidar in the scenario's sensors");
   ScanResult r = runScan(scenario, x, y, yaw, lidar);
   r.files.commit(c.out_dir);
   auto count = [](const mineloop::sensors::LaserScan& s) {
@@ -108,15 +112,14 @@ int scan(const Common& c, const std::string& pose_text, const mineloop::app::Lid
     for (const auto& ret : s.returns) n += ret.valid();
     return n;
   };
-  std::cout << "scanned at (" << x << ", " << y << ", " << yaw << " deg): 2D "
-            << count(r.scan2d_front) << " + " << count(r.scan2d_back) << " returns, 3D "
-            << count(r.scan3d_front) << " + " << count(r.scan3d_back)
-            << " returns (front + back)\n";
-  const std::string lidar_files =
-      lidar.model.empty() ? "" : ", lidar_" + lidar.model + ".pcd, lidar_" + lidar.model + "_deskewed.pcd";
-  std::cout << "wrote " << c.out_dir
-            << "/{scan2d.pcd, scan2d.ply, scan3d.pcd, scan3d.ply, scan2d.png" << lidar_files
-            << ", summary.json, scenario.resolved.yaml}\n";
+  std::cout << "scanned at (" << x << ", " << y << ", " << yaw << " deg):";
+  for (std::size_t k = 0; k < r.scan2d.size(); ++k)
+    std::cout << " laser " << k << " 2D " << count(r.scan2d[k]) << ", 3D " << count(r.scan3d[k])
+              << " returns;";
+  std::cout << "\n";
+  std::string names;
+  for (const std::string& n : r.files.names()) names += (names.empty() ? "" : ", ") + n;
+  std::cout << "wrote " << c.out_dir << "/{" << names << "}\n";
   return 0;
 }
 
@@ -358,7 +361,8 @@ int main(int argc, char** argv) {
   Common scan_opts;
   std::string pose;
   CLI::App* cmd_scan = app.add_subcommand(
-      "scan", "Simulate both LMS-200s at one stationary pose: 2D scans, 3D tilt sweeps, picture");
+      "scan", "Scan with every sensor of the scenario at one pose: the LMS-200s' 2D scans, 3D "
+              "tilt sweeps and picture; one rotation of each spinning lidar");
   addCommon(cmd_scan, scan_opts);
   mineloop::app::LidarRequest lidar;
   cmd_scan->add_option("--sensor", lidar.model,

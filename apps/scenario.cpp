@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <functional>
@@ -12,19 +13,12 @@
 #include <set>
 #include <sstream>
 
+#include "apps/format.hpp"
 #include "common/error.hpp"
 #include "matcher/registry.hpp"
 
 namespace mineloop::app {
 namespace {
-
-std::string shortest(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
-  std::string s(buf, r.ptr);
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-  return s;
-}
 
 /// A declared key: how to read it from a YAML scalar, write it back, and describe it.
 struct Param {
@@ -109,6 +103,20 @@ Param stringParam(std::string key, std::string desc, Get ref) {
     ref(s) = n.Scalar();
   };
   p.get = [=](const Scenario& s) { return ref(const_cast<Scenario&>(s)); };
+  return p;
+}
+
+/// sensors: the list of mounted sensors (apps/sensor_list.hpp).
+Param sensorListParam() {
+  Param p;
+  p.info = {"sensors", "list", "", sensorListYaml(groundhogSensors()),
+            "models lms200, vlp16, os1_64; mount keys x, y, z, yaw_deg",
+            "The range sensors on the vehicle and their mounts (x forward, y left, z up [m], "
+            "yaw_deg); every lms200 takes the sensor.* settings"};
+  p.set = [](Scenario& s, const YAML::Node& n, const std::string& where) {
+    s.sensor.mounted = parseSensorList(n, where);
+  };
+  p.get = [](const Scenario& s) { return sensorListYaml(s.sensor.mounted); };
   return p;
 }
 
@@ -336,22 +344,7 @@ std::vector<Param> paramTable() {
                  [](S& s) -> auto& { return s.sensor.laser.noise.dust; }),
       floatParam("sensor.dust_max_range", "m", 0.1, 30.0, "Dust returns lie before this range",
                  [](S& s) -> auto& { return s.sensor.laser.noise.dust_max_range; }),
-      floatParam("sensor.front.x", "m", -5.0, 5.0, "Front laser mount, forward of the vehicle origin",
-                 [](S& s) -> auto& { return s.sensor.front.x; }),
-      floatParam("sensor.front.y", "m", -3.0, 3.0, "Front laser mount, to the left",
-                 [](S& s) -> auto& { return s.sensor.front.y; }),
-      floatParam("sensor.front.z", "m", 0.1, 3.0, "Front laser mount, above the ground",
-                 [](S& s) -> auto& { return s.sensor.front.z; }),
-      floatParam("sensor.front.yaw_deg", "deg", -180.0, 180.0, "Front laser heading on the vehicle",
-                 [](S& s) -> auto& { return s.sensor.front.yaw_deg; }),
-      floatParam("sensor.back.x", "m", -5.0, 5.0, "Back laser mount, forward of the vehicle origin",
-                 [](S& s) -> auto& { return s.sensor.back.x; }),
-      floatParam("sensor.back.y", "m", -3.0, 3.0, "Back laser mount, to the left",
-                 [](S& s) -> auto& { return s.sensor.back.y; }),
-      floatParam("sensor.back.z", "m", 0.1, 3.0, "Back laser mount, above the ground",
-                 [](S& s) -> auto& { return s.sensor.back.z; }),
-      floatParam("sensor.back.yaw_deg", "deg", -180.0, 180.0, "Back laser heading on the vehicle",
-                 [](S& s) -> auto& { return s.sensor.back.yaw_deg; }),
+      sensorListParam(),
       floatParam("vehicle.width", "m", 0.3, 5.0, "Vehicle width (Groundhog: about 1.5 m)",
                  [](S& s) -> auto& { return s.vehicle.width; }),
       floatParam("vehicle.clearance", "m", 0.0, 2.0,
@@ -388,6 +381,21 @@ std::vector<Param> paramTable() {
                  [](S& s) -> auto& { return s.robot.octomap_resolution; }),
       intParam<int>("robot.max_legs", 0, 100000, "Drive only the first legs of the route (0: all)",
                     [](S& s) -> auto& { return s.robot.max_legs; }),
+      boolParam("robot.drive_through",
+                "Drive the tour without stopping; each node observation is made as the vehicle "
+                "passes the junction, from the spinning lidars' scans (false: stop and go, the "
+                "LMS-200s sweep at every junction)",
+                [](S& s) -> auto& { return s.robot.drive_through; }),
+      floatParam("robot.lidar.slice_elevation_deg", "deg", 0.1, 10.0,
+                 "Lidar beams this close to level make the horizontal slice of the 2D local map",
+                 [](S& s) -> auto& { return s.robot.slice_elevation_deg; }),
+      floatParam("robot.lidar.cloud_radius", "m", 0.0, 20.0,
+                 "Lidar rotations within this odometry distance of the pass make the 3D cloud",
+                 [](S& s) -> auto& { return s.robot.cloud_radius; }),
+      floatParam("robot.lidar.cloud_range", "m", 1.0, 120.0,
+                 "Lidar returns farther than this from the pass (horizontally) stay out of the "
+                 "3D cloud",
+                 [](S& s) -> auto& { return s.robot.cloud_range; }),
       // --- matching (`mineloop run`); each matcher's own keys follow from its declarations
       intParam<int>("matcher.training.mines", 0, 64,
                     "Mines surveyed to train on, seeds derived from the scenario's (held-out "
@@ -462,6 +470,16 @@ sensors::LaserSettings SensorSettings::at(const LaserMount& mount) const {
   return out;
 }
 
+sensors::SpinningLidarSettings SensorSettings::lidarAt(const MountedSensor& sensor) {
+  sensors::SpinningLidarSettings out = sensors::spinningLidarPreset(sensor.model);
+  const LaserMount& m = sensor.mount;
+  out.T_vehicle_sensor.translation() = Eigen::Vector3d(m.x, m.y, m.z);
+  out.T_vehicle_sensor.linear() =
+      Eigen::AngleAxisd(m.yaw_deg * std::numbers::pi / 180.0, Eigen::Vector3d::UnitZ())
+          .toRotationMatrix();
+  return out;
+}
+
 std::vector<ParamInfo> scenarioSchema() {
   std::vector<ParamInfo> out;
   for (const Param& p : params()) out.push_back(p.info);
@@ -508,6 +526,15 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source,
     throw InputError(source + ": sensor.tilt_max_deg is below sensor.tilt_min_deg");
   }
   sensors::validate(s.sensor.laser);
+  const bool only_lasers = std::all_of(s.sensor.mounted.begin(), s.sensor.mounted.end(),
+                                       [](const MountedSensor& m) { return m.isLaser(); });
+  if (s.robot.drive_through && only_lasers)
+    throw InputError(source + ": robot.drive_through is true and sensors holds no spinning lidar "
+                              "(vlp16, os1_64): the observations are made from the lidars' scans");
+  if (!s.robot.drive_through && !only_lasers)
+    throw InputError(source + ": sensors holds a spinning lidar and robot.drive_through is false: "
+                              "a stop-and-go survey sweeps the tilting lms200s at each stop; set "
+                              "robot.drive_through: true to scan on the move");
   if (!s.matcher.in_sample && s.matcher.training_mines == 0)
     throw InputError(source + ": matcher.in_sample is false and matcher.training.mines is 0: "
                               "no protocol is left to grade");
@@ -527,7 +554,9 @@ std::string resolvedYaml(const Scenario& s) {
     std::stringstream ss(p.info.key);
     for (std::string part; std::getline(ss, part, '.');) parts.push_back(part);
     const std::string text = p.get(s);
-    if (parts.size() == 1) {
+    if (p.info.type == "list") {
+      root[parts[0]] = YAML::Load(text);
+    } else if (parts.size() == 1) {
       root[parts[0]] = text;
     } else if (parts.size() == 2) {
       root[parts[0]][parts[1]] = text;

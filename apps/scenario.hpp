@@ -10,7 +10,9 @@
 
 #include "mapper/settings.hpp"
 #include "matcher/params.hpp"
+#include "apps/sensor_list.hpp"
 #include "robot/controller.hpp"
+#include "robot/survey.hpp"
 #include "robot/odometry.hpp"
 #include "sensors/lms200.hpp"
 #include "worldgen/changes.hpp"
@@ -24,19 +26,15 @@ struct VehicleSettings {
   double clearance = 0.45;  ///< margin the vehicle keeps from a rib on each side [m]
 };
 
-/// Where a laser's tilt unit sits on the vehicle (x forward, y left, z up from the ground).
-struct LaserMount {
-  double x = 0.0, y = 0.0, z = 0.85;  ///< [m]
-  double yaw_deg = 0.0;               ///< [deg] 0 faces forward, 180 backward
-};
-
-/// Groundhog's two LMS-200s: identical units, front and back (the paper, Sec. 2.1).
+/// The sensors the vehicle carries (key `sensors`, Groundhog's two LMS-200s by default) and
+/// the settings every LMS-200 of them shares (keys sensor.*).
 struct SensorSettings {
   sensors::LaserSettings laser;
-  LaserMount front{0.9, 0.0, 0.85, 0.0};
-  LaserMount back{-0.9, 0.0, 0.85, 180.0};
+  std::vector<MountedSensor> mounted = groundhogSensors();
   /// The settings of one laser with its mount pose filled in.
   sensors::LaserSettings at(const LaserMount& mount) const;
+  /// A spinning lidar's preset with its mount pose.
+  static sensors::SpinningLidarSettings lidarAt(const MountedSensor& sensor);
 };
 
 /// The survey's settings that a scenario sets (the rest keep robot/'s defaults).
@@ -47,6 +45,10 @@ struct RobotSettings {
   double approach = 10.0, depart = 4.0, scan_spacing = 0.25;  ///< [m]
   double octomap_resolution = 0.2;                            ///< [m]
   int max_legs = 0;
+  bool drive_through = robot::SurveySettings{}.drive_through;
+  double slice_elevation_deg = robot::SurveySettings{}.slice_elevation_deg;  ///< [deg]
+  double cloud_radius = robot::SurveySettings{}.cloud_radius;                ///< [m]
+  double cloud_range = robot::SurveySettings{}.cloud_range;                  ///< [m]
 };
 
 /// The matching stage of `mineloop run`: which matcher, how many training mines, and the

@@ -30,8 +30,16 @@ robot::SurveySettings surveySettings(const Scenario& sc) {
   s.odometry = sc.robot.odometry;
   s.controller = sc.robot.controller;
   s.controller.turn_speed = std::min(s.controller.turn_speed, s.controller.cruise_speed);
-  s.front = sc.sensor.at(sc.sensor.front);
-  s.back = sc.sensor.at(sc.sensor.back);
+  for (const MountedSensor& m : sc.sensor.mounted) {
+    if (m.isLaser())
+      s.lasers.push_back(sc.sensor.at(m.mount));
+    else
+      s.lidars.push_back(SensorSettings::lidarAt(m));
+  }
+  s.drive_through = sc.robot.drive_through;
+  s.slice_elevation_deg = sc.robot.slice_elevation_deg;
+  s.cloud_radius = sc.robot.cloud_radius;
+  s.cloud_range = sc.robot.cloud_range;
   s.approach = sc.robot.approach;
   s.depart = sc.robot.depart;
   s.scan_spacing = sc.robot.scan_spacing;

@@ -1,4 +1,4 @@
-add_executable(mineloop_bench bench_worldgen.cpp bench_sensors.cpp bench_matcher.cpp
+add_executable(mineloop_bench bench_worldgen.cpp bench_sensors.cpp bench_survey.cpp bench_matcher.cpp
                bench_scancontext.cpp bench_matchers.cpp bench_pcl_baselines.cpp
                bench_mapper.cpp bench_retrieval.cpp bench_bruceton_pairs.cpp
                bench_pair_scores.cpp)

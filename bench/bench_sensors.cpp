@@ -41,7 +41,7 @@ const Fixture& fixture() {
     text << in.rdbuf();
     const app::Scenario scenario = app::parseScenario(text.str(), "scenarios/bruceton.yaml");
     x.mine = app::generateForScenario(scenario);
-    x.laser = scenario.sensor.at(scenario.sensor.front);
+    x.laser = scenario.sensor.at(scenario.sensor.mounted.front().mount);
     x.scene = std::make_unique<sensors::RaycastScene>(x.mine.mesh);
     const Vec2 at = x.mine.topology.junctions.at(5).position;  // an X
     x.T_world_vehicle.translation() =

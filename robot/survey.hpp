@@ -1,8 +1,10 @@
 #pragma once
-/// The survey: the Bullet vehicle drives the route, both lasers scan, odometry drifts, and at
-/// every junction the robot builds its 2D local map, detects the node from it, stops and
-/// takes the 3D scan (the paper, Sec. 2.1 and 4.1). Sensed fields and truth are kept apart:
-/// `Observation::truth` is for grading only.
+/// The survey: the Bullet vehicle drives the route, its sensors scan, odometry drifts, and at
+/// every junction the robot builds its 2D local map, detects the node from it and takes the
+/// 3D scan. Stop and go (the paper, Sec. 2.1 and 4.1): the tilting LMS-200s sweep at a stop on
+/// the junction. Drive through: spinning lidars scan on the move and the observation is made
+/// as the vehicle passes the junction (robot/lidar_pass.hpp). Sensed fields and truth are kept
+/// apart: `Observation::truth` is for grading only.
 #include <Eigen/Geometry>
 #include <functional>
 #include <string>
@@ -11,11 +13,13 @@
 #include "robot/change_schedule.hpp"
 #include "robot/cloud.hpp"
 #include "robot/controller.hpp"
+#include "robot/lidar_pass.hpp"
 #include "robot/node_detection.hpp"
 #include "robot/odometry.hpp"
 #include "robot/route.hpp"
 #include "robot/vehicle.hpp"
 #include "sensors/lms200.hpp"
+#include "sensors/spinning_lidar.hpp"
 #include "worldgen/mine.hpp"
 
 namespace mineloop::robot {
@@ -26,7 +30,16 @@ struct SurveySettings {
   ControllerSettings controller;
   NodeDetectionSettings detection;
   CloudSettings cloud;
-  sensors::LaserSettings front, back;  ///< with their mounts on the vehicle
+  /// The mounted sensors, in scan order: tilting LMS-200s (Groundhog's pair, front and back,
+  /// with their mounts) and spinning lidars (stream `sensors.MODEL`, one scan per rotation).
+  std::vector<sensors::LaserSettings> lasers;
+  std::vector<sensors::SpinningLidarSettings> lidars;
+  /// false: stop and go, a 3D sweep of the lasers at every junction (needs a laser, no lidar);
+  /// true: drive through, the lidars' scans make the 3D cloud (needs a lidar).
+  bool drive_through = false;
+  double slice_elevation_deg = 1.2;  ///< [deg] lidar beams this near level make the 2D slice
+  double cloud_radius = 1.5;  ///< [m] of odometry either side of the pass: scans in the 3D cloud
+  double cloud_range = 12.0;  ///< [m] returns this far from the pass (horizontally) at most
   double approach = 10.0;         ///< [m] 2D scans enter a node's local map from this far before it
   double depart = 4.0;            ///< [m] ... until this far past it (driving through the junction)
   double scan_spacing = 0.25;     ///< [m] of travel between 2D scan pairs while driving

@@ -3,6 +3,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -15,21 +16,31 @@ void firingRays(const RangeSensor& sensor, const PoseAt& T_world_vehicle, double
                 std::size_t lo, std::size_t hi, RayBatch& rays) {
   const std::vector<Firing>& f = sensor.firings();
   rays.resize(static_cast<Eigen::Index>(hi - lo));
+  if (hi <= lo) return;
+  // The sensor's pose at the block's first and last firing, linear in between: over a block
+  // (a few ms) the error against the pose at each firing is second order in the motion,
+  // under 1e-6 m and 1e-6 rad at 1 m/s and 0.5 rad/s (tests/unit/test_spinning_lidar.cpp).
+  const double ta = f[lo].time, tb = f[hi - 1].time;
+  const Eigen::Isometry3d A = T_world_vehicle(t0 + ta) * sensor.T_vehicle_sensor();
+  const Eigen::Isometry3d B = tb > ta ? T_world_vehicle(t0 + tb) * sensor.T_vehicle_sensor() : A;
+  const Eigen::Matrix3f Ra = A.linear().cast<float>(), dR = B.linear().cast<float>() - Ra;
+  const Eigen::Vector3f oa = A.translation().cast<float>(), dO = B.translation().cast<float>() - oa;
+  const float range = static_cast<float>(sensor.noise().max_range);
   double last = std::numeric_limits<double>::quiet_NaN();
-  Eigen::Matrix3f R = Eigen::Matrix3f::Identity();
-  Eigen::Vector3f o = Eigen::Vector3f::Zero();
+  Eigen::Matrix3f R = Ra;
+  Eigen::Vector3f o = oa;
   for (std::size_t k = lo; k < hi; ++k) {
     if (f[k].time != last) {  // a column fired at once shares one pose
       last = f[k].time;
-      const Eigen::Isometry3d T = T_world_vehicle(t0 + last) * sensor.T_vehicle_sensor();
-      R = T.linear().cast<float>();
-      o = T.translation().cast<float>();
+      const float w = tb > ta ? static_cast<float>((last - ta) / (tb - ta)) : 0.0f;
+      R = Ra + w * dR;
+      o = oa + w * dO;
     }
     const auto i = static_cast<Eigen::Index>(k - lo);
     const Eigen::Vector3f d = R * f[k].direction;
     rays.org_x[i] = o.x(), rays.org_y[i] = o.y(), rays.org_z[i] = o.z();
     rays.dir_x[i] = d.x(), rays.dir_y[i] = d.y(), rays.dir_z[i] = d.z();
-    rays.max_range[i] = static_cast<float>(sensor.noise().max_range);
+    rays.max_range[i] = range;
   }
 }
 
@@ -47,6 +58,7 @@ void returnsOf(const RangeSensor& sensor, const HitBatch& hits, std::size_t lo, 
   normals.resize(count);
   rng.normals(normals.data(), count);
   out.points.reserve(count), out.time.reserve(count), out.range.reserve(count), out.ring.reserve(count);
+  out.firing.reserve(count);
   for (std::size_t i = 0; i < count; ++i) {
     const auto q = static_cast<Eigen::Index>(i);
     const bool dropped = rng.uniform() < n.dropout;
@@ -59,6 +71,7 @@ void returnsOf(const RangeSensor& sensor, const HitBatch& hits, std::size_t lo, 
     out.time.push_back(static_cast<float>(fk.time));
     out.range.push_back(static_cast<float>(r));
     out.ring.push_back(fk.ring);
+    out.firing.push_back(static_cast<std::uint32_t>(lo + i));
   }
 }
 
@@ -81,15 +94,24 @@ MovingScan scanMoving(const RangeSensor& sensor, const RaycastScene& scene,
       returnsOf(sensor, hits, lo, base.fork(b), normals, parts[b]);
     }
   });
+  // The blocks' returns in block order, each copied to its place in parallel.
+  std::vector<std::size_t> at(blocks + 1, 0);
+  for (std::size_t b = 0; b < blocks; ++b) at[b + 1] = at[b] + parts[b].size();
   MovingScan scan;
   scan.t0 = t0;
   scan.rays = n;
-  for (MovingScan& p : parts) {
-    scan.points.insert(scan.points.end(), p.points.begin(), p.points.end());
-    scan.time.insert(scan.time.end(), p.time.begin(), p.time.end());
-    scan.range.insert(scan.range.end(), p.range.begin(), p.range.end());
-    scan.ring.insert(scan.ring.end(), p.ring.begin(), p.ring.end());
-  }
+  scan.points.resize(at[blocks]), scan.time.resize(at[blocks]), scan.range.resize(at[blocks]);
+  scan.ring.resize(at[blocks]), scan.firing.resize(at[blocks]);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 4), [&](const auto& range) {
+    for (std::size_t b = range.begin(); b != range.end(); ++b) {
+      const MovingScan& p = parts[b];
+      std::copy(p.points.begin(), p.points.end(), scan.points.begin() + at[b]);
+      std::copy(p.time.begin(), p.time.end(), scan.time.begin() + at[b]);
+      std::copy(p.range.begin(), p.range.end(), scan.range.begin() + at[b]);
+      std::copy(p.ring.begin(), p.ring.end(), scan.ring.begin() + at[b]);
+      std::copy(p.firing.begin(), p.firing.end(), scan.firing.begin() + at[b]);
+    }
+  });
   return scan;
 }
 

@@ -22,12 +22,14 @@ struct MovingScan {
   std::vector<float> time;              ///< [s] since t0
   std::vector<float> range;             ///< [m] as reported (noisy, quantized)
   std::vector<std::uint16_t> ring;
+  std::vector<std::uint32_t> firing;    ///< index into the sensor's firings()
   std::size_t rays = 0;                 ///< firings cast
   std::size_t size() const { return points.size(); }
 };
 
 /// The firings [lo, hi) of the scan that starts at t0 as world rays, each from the sensor's
-/// pose at its firing time (what scanMoving casts, block by block).
+/// pose at its firing time (what scanMoving casts, block by block). The pose is evaluated at
+/// the block's first and last firing and is linear in time in between (second-order error).
 void firingRays(const RangeSensor& sensor, const PoseAt& T_world_vehicle, double t0,
                 std::size_t lo, std::size_t hi, RayBatch& rays);
 

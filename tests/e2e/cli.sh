@@ -355,4 +355,16 @@ check "scan unknown lidar" expect_exit 2 "$work/bad-lidar" scan "$default" --pos
 check "scan lidar too fast" expect_exit 2 "$work/bad-lidar2" scan "$default" --pose 20,2.75,0 -o "$work/bad-lidar2" --sensor os1_64 --speed 40
 check "scan bad step" expect_exit 2 "$work/bad-step" scan "$default" --pose 20,2.75,0 -o "$work/bad-step" --set sensor.angular_step_deg=0.3
 
+# The sensor list: a lidar-only robot scans and drives through; a mismatched list is refused.
+lidar_only=(--set robot.drive_through=true --set 'sensors=[{model: os1_64, mount: {z: 1.2}}]')
+check "scan with the sensor list" expect_exit 0 "" scan "$default" --pose 20,2.75,0 -o "$work/l3" "${lidar_only[@]}"
+check "scan list writes the lidar" test -s "$work/l3/lidar_os1_64.pcd"
+check "scan list has no LMS-200 files" test ! -e "$work/l3/scan3d.pcd"
+check "survey driving through" expect_exit 0 "" survey "$default" -o "$work/dt1" "${lidar_only[@]}" --set robot.max_legs=2
+check "drive-through data set" test -s "$work/dt1/dataset/scan3d_001.pcd"
+check "drive-through resolved list" grep -q "model: os1_64" "$work/dt1/scenario.resolved.yaml"
+check "lidar without drive-through" expect_exit 2 "$work/bad-dt" survey "$default" -o "$work/bad-dt" --set 'sensors=[{model: vlp16}]'
+check "drive-through without lidar" expect_exit 2 "$work/bad-dt2" survey "$default" -o "$work/bad-dt2" --set robot.drive_through=true
+check "sensor list bad mount" expect_exit 2 "$work/bad-dt3" scan "$default" --pose 20,2.75,0 -o "$work/bad-dt3" --set robot.drive_through=true --set 'sensors=[{model: vlp16, mount: {z: 7}}]'
+
 finish

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "apps/scenario.hpp"
+#include "sensors/spinning_lidar.hpp"
 #include "common/error.hpp"
 
 namespace mineloop::app {
@@ -109,13 +110,63 @@ TEST(Scenario, ReadmeDocumentsEveryKeyOfTheSchema) {
 }
 
 TEST(Scenario, ShippedScenariosParse) {
-  for (const char* name : {"default", "bruceton"}) {
+  for (const char* name : {"default", "bruceton", "bruceton_vlp16", "bruceton_os1"}) {
     std::ifstream in(std::string(MINELOOP_SOURCE_DIR) + "/scenarios/" + name + ".yaml");
     ASSERT_TRUE(in) << name;
     std::stringstream ss;
     ss << in.rdbuf();
     EXPECT_NO_THROW(parseScenario(ss.str(), name)) << name;
   }
+}
+
+TEST(Scenario, TheSensorListDefaultsToGroundhogsPairAndReadsLidars) {
+  const Scenario d = parseScenario("", "x.yaml");
+  ASSERT_EQ(d.sensor.mounted.size(), 2u);
+  EXPECT_TRUE(d.sensor.mounted[0].isLaser());
+  EXPECT_DOUBLE_EQ(d.sensor.mounted[0].mount.x, 0.9);
+  EXPECT_DOUBLE_EQ(d.sensor.mounted[1].mount.yaw_deg, 180.0);
+  const Scenario s = parseScenario(
+      "robot: {drive_through: true}\nsensors:\n  - {model: os1_64, mount: {y: 0.25}}\n"
+      "  - {model: lms200, mount: {x: 1.0, z: 0.5}}\n",
+      "x.yaml");
+  ASSERT_EQ(s.sensor.mounted.size(), 2u);
+  EXPECT_EQ(s.sensor.mounted[0].model, "os1_64");
+  EXPECT_DOUBLE_EQ(s.sensor.mounted[0].mount.z, 1.2);  // a lidar's default mast
+  EXPECT_DOUBLE_EQ(s.sensor.mounted[0].mount.y, 0.25);
+  EXPECT_DOUBLE_EQ(s.sensor.mounted[1].mount.z, 0.5);
+  const sensors::SpinningLidarSettings l = SensorSettings::lidarAt(s.sensor.mounted[0]);
+  EXPECT_EQ(l.elevations_deg.size(), 64u);
+  EXPECT_DOUBLE_EQ(l.T_vehicle_sensor.translation().y(), 0.25);
+  // The resolved file writes the list and reads back to the same scenario.
+  const Scenario again = parseScenario(resolvedYaml(s), "resolved.yaml");
+  EXPECT_EQ(resolvedYaml(again), resolvedYaml(s));
+  // --set replaces the whole list.
+  const Scenario set = parseScenario("", "x.yaml",
+                                     {"robot.drive_through=true", "sensors=[{model: vlp16}]"});
+  ASSERT_EQ(set.sensor.mounted.size(), 1u);
+  EXPECT_EQ(set.sensor.mounted[0].model, "vlp16");
+}
+
+TEST(Scenario, ABadSensorListNamesTheEntryAndTheKey) {
+  const std::string dt = "robot: {drive_through: true}\n";
+  EXPECT_NE(errorOf(dt + "sensors: [{model: hdl64}]").find("sensors[0].model"), std::string::npos);
+  EXPECT_NE(errorOf(dt + "sensors: [{model: vlp16}, {model: vlp16, mount: {z: 9}}]")
+                .find("sensors[1].mount.z = 9 is out of range [0.1, 3.0]"),
+            std::string::npos);
+  EXPECT_NE(errorOf(dt + "sensors: [{model: vlp16, mount: {pitch: 1}}]")
+                .find("unknown key 'sensors[0].mount.pitch'"),
+            std::string::npos);
+  EXPECT_NE(errorOf(dt + "sensors: [{model: vlp16, colour: red}]").find("sensors[0].colour"),
+            std::string::npos);
+  EXPECT_NE(errorOf(dt + "sensors: [{mount: {z: 1}}]").find("sensors[0].model: missing"),
+            std::string::npos);
+  EXPECT_NE(errorOf(dt + "sensors: []").find("at least one"), std::string::npos);
+  EXPECT_NE(errorOf(dt + "sensors: lms200").find("expected a list"), std::string::npos);
+  // The survey kind and the sensors must go together.
+  EXPECT_NE(errorOf("sensors: [{model: vlp16}]").find("robot.drive_through is false"),
+            std::string::npos);
+  EXPECT_NE(errorOf(dt).find("holds no spinning lidar"), std::string::npos);
+  EXPECT_EQ(errorOf(dt + "sensors: [{model: vlp16}, {model: lms200}]"), "");
 }
 
 }  // namespace

@@ -182,6 +182,37 @@ TEST(MovingScan, TheSkewOfAStraightDriveIsAnalyticAndDeskewingRemovesIt) {
   EXPECT_LT(err, 0.01 * v * (t0 + 0.1) + 2e-3);
 }
 
+TEST(MovingScan, ABlockOfFiringsTakesItsPosesLinearly) {
+  // A turning drive at 1 m/s and 0.5 rad/s: every firing's ray against the one cast from the
+  // pose at its own time, over the first block of 1024 firings and a whole rotation's blocks.
+  const PoseAt turn = [](double t) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::AngleAxisd(0.5 * t, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    T.translation() = Eigen::Vector3d(2.0 * std::sin(0.5 * t), 2.0 * (1.0 - std::cos(0.5 * t)), 0.0);
+    return T;
+  };
+  for (const SpinningLidarSettings& s : {vlp16(), os1_64()}) {
+    const SpinningLidar lidar(noiseFree(s));
+    const std::vector<Firing>& f = lidar.firings();
+    double worst_origin = 0.0, worst_direction = 0.0;
+    for (std::size_t lo = 0; lo < f.size(); lo += 1024) {
+      const std::size_t hi = std::min(f.size(), lo + 1024);
+      RayBatch rays;
+      firingRays(lidar, turn, 2.0, lo, hi, rays);
+      for (std::size_t k = lo; k < hi; ++k) {
+        const Eigen::Isometry3d T = turn(2.0 + f[k].time) * lidar.T_vehicle_sensor();
+        const auto i = static_cast<Eigen::Index>(k - lo);
+        const Eigen::Vector3d o(rays.org_x[i], rays.org_y[i], rays.org_z[i]);
+        const Eigen::Vector3d d(rays.dir_x[i], rays.dir_y[i], rays.dir_z[i]);
+        worst_origin = std::max(worst_origin, (o - T.translation()).norm());
+        worst_direction = std::max(worst_direction, (d - T.linear() * f[k].direction.cast<double>()).norm());
+      }
+    }
+    EXPECT_LT(worst_origin, 1e-5) << s.model;   // float origins near (2, 0.5) m: ~1e-7 m
+    EXPECT_LT(worst_direction, 2e-6) << s.model;
+  }
+}
+
 TEST(MovingScan, SameBytesOnAnyThreadCountAndNoiseSeeded) {
   const SpinningLidar lidar(os1_64());
   const RaycastScene scene(box(Eigen::Vector3d(-9, -6, -1), Eigen::Vector3d(9, 6, 3)));
