@@ -138,7 +138,7 @@ nlohmann::json scanLidar(const Scenario& scenario, const sensors::RaycastScene& 
                          const Eigen::Isometry3d& T_world_vehicle, const MountedSensor& mounted,
                          double speed, const std::string& name, std::uint64_t stream,
                          OutputSet& files) {
-  const sensors::SpinningLidar lidar(SensorSettings::lidarAt(mounted));
+  const sensors::SpinningLidar lidar(scenario.sensor.lidarAt(mounted));
   const LidarRequest request{mounted.model, speed};
   const sensors::PoseAt drive = [&](double t) {
     Eigen::Isometry3d T = T_world_vehicle;

@@ -418,6 +418,12 @@ std::vector<Param> paramTable() {
   for (const matcher::ParamDecl& d : mapper::mapperParams())
     table.push_back(declaredParam("mapper." + d.name, d,
                                   [](Scenario& s) -> matcher::ParamValues& { return s.mapper; }));
+  for (const std::string& m : sensors::spinningLidarModels())
+    for (const ParamDecl& d : sensors::spinningLidarParams(m))
+      table.push_back(declaredParam("lidar." + m + "." + d.name, d,
+                                    [m](Scenario& s) -> ParamValues& {
+                                      return s.sensor.lidar_params.at(m);
+                                    }));
   return table;
 }
 
@@ -470,8 +476,14 @@ sensors::LaserSettings SensorSettings::at(const LaserMount& mount) const {
   return out;
 }
 
-sensors::SpinningLidarSettings SensorSettings::lidarAt(const MountedSensor& sensor) {
-  sensors::SpinningLidarSettings out = sensors::spinningLidarPreset(sensor.model);
+SensorSettings::SensorSettings() {
+  for (const std::string& m : sensors::spinningLidarModels())
+    lidar_params.emplace(m, ParamValues(sensors::spinningLidarParams(m)));
+}
+
+sensors::SpinningLidarSettings SensorSettings::lidarAt(const MountedSensor& sensor) const {
+  sensors::SpinningLidarSettings out =
+      sensors::spinningLidarSettings(sensor.model, lidar_params.at(sensor.model));
   const LaserMount& m = sensor.mount;
   out.T_vehicle_sensor.translation() = Eigen::Vector3d(m.x, m.y, m.z);
   out.T_vehicle_sensor.linear() =
@@ -531,6 +543,14 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source,
   if (s.robot.drive_through && only_lasers)
     throw InputError(source + ": robot.drive_through is true and sensors holds no spinning lidar "
                               "(vlp16, os1_64): the observations are made from the lidars' scans");
+  for (const MountedSensor& m : s.sensor.mounted) {
+    if (m.isLaser()) continue;
+    try {
+      s.sensor.lidarAt(m);
+    } catch (const InputError& e) {
+      throw InputError(source + ": lidar." + m.model + ".*: " + e.what());
+    }
+  }
   if (!s.robot.drive_through && !only_lasers)
     throw InputError(source + ": sensors holds a spinning lidar and robot.drive_through is false: "
                               "a stop-and-go survey sweeps the tilting lms200s at each stop; set "

@@ -15,6 +15,7 @@
 #include "robot/survey.hpp"
 #include "robot/odometry.hpp"
 #include "sensors/lms200.hpp"
+#include "sensors/spinning_lidar.hpp"
 #include "worldgen/changes.hpp"
 #include "worldgen/mesh.hpp"
 #include "worldgen/plan.hpp"
@@ -29,12 +30,16 @@ struct VehicleSettings {
 /// The sensors the vehicle carries (key `sensors`, Groundhog's two LMS-200s by default) and
 /// the settings every LMS-200 of them shares (keys sensor.*).
 struct SensorSettings {
+  SensorSettings();
   sensors::LaserSettings laser;
   std::vector<MountedSensor> mounted = groundhogSensors();
+  /// Every spinning lidar model's declared parameters (sensors/spinning_lidar.hpp), by model:
+  /// keys lidar.MODEL.NAME.
+  std::map<std::string, ParamValues> lidar_params;
   /// The settings of one laser with its mount pose filled in.
   sensors::LaserSettings at(const LaserMount& mount) const;
-  /// A spinning lidar's preset with its mount pose.
-  static sensors::SpinningLidarSettings lidarAt(const MountedSensor& sensor);
+  /// A spinning lidar's preset with its declared values and mount pose; InputError if invalid.
+  sensors::SpinningLidarSettings lidarAt(const MountedSensor& sensor) const;
 };
 
 /// The survey's settings that a scenario sets (the rest keep robot/'s defaults).

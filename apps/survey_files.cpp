@@ -34,7 +34,7 @@ robot::SurveySettings surveySettings(const Scenario& sc) {
     if (m.isLaser())
       s.lasers.push_back(sc.sensor.at(m.mount));
     else
-      s.lidars.push_back(SensorSettings::lidarAt(m));
+      s.lidars.push_back(sc.sensor.lidarAt(m));
   }
   s.drive_through = sc.robot.drive_through;
   s.slice_elevation_deg = sc.robot.slice_elevation_deg;

@@ -1,7 +1,6 @@
 # Node matchers: the interface and registry, the paper's (Sec. 3) and the baselines. No
 # simulator type, no Bullet, Embree or worldgen: they run on real robot data too.
 add_library(mineloop_matcher
-  params.cpp             # declared parameters
   calibration.cpp        # a matcher's output as a likelihood ratio (for mappers)
   registry.cpp           # matchers by name
   node_source.cpp        # observations read one at a time

@@ -58,6 +58,39 @@ SpinningLidarSettings spinningLidarPreset(const std::string& model) {
   throw InputError("unknown spinning lidar '" + model + "' (known: vlp16, os1_64)");
 }
 
+const std::vector<std::string>& spinningLidarModels() {
+  static const std::vector<std::string> models = {"vlp16", "os1_64"};
+  return models;
+}
+
+std::vector<ParamDecl> spinningLidarParams(const std::string& model) {
+  using T = ParamDecl::Type;
+  const SpinningLidarSettings p = spinningLidarPreset(model);
+  return {
+      {"rate_hz", T::kFloat, "Hz", p.rate_hz, 5.0, 20.0, "Rotations per second"},
+      {"range_sigma", T::kFloat, "m", p.noise.range_sigma, 0.0, 0.5,
+       "1-sigma Gaussian range noise (0: off)"},
+      {"dropout", T::kFloat, "", p.noise.dropout, 0.0, 1.0, "Probability of no return"},
+      {"range_resolution", T::kFloat, "m", p.noise.range_resolution, 0.0, 0.1,
+       "Range quantization (0: none)"},
+      {"min_range", T::kFloat, "m", p.noise.min_range, 0.0, 10.0, "Nearer returns are dropped"},
+      {"max_range", T::kFloat, "m", p.noise.max_range, 1.0, 300.0,
+       "Farther surfaces give no return"},
+  };
+}
+
+SpinningLidarSettings spinningLidarSettings(const std::string& model, const ParamValues& v) {
+  SpinningLidarSettings s = spinningLidarPreset(model);
+  s.rate_hz = v.get("rate_hz");
+  s.noise.range_sigma = v.get("range_sigma");
+  s.noise.dropout = v.get("dropout");
+  s.noise.range_resolution = v.get("range_resolution");
+  s.noise.min_range = v.get("min_range");
+  s.noise.max_range = v.get("max_range");
+  validate(s);
+  return s;
+}
+
 void validate(const SpinningLidarSettings& s) {
   if (s.elevations_deg.empty() || s.elevations_deg.size() > 256)
     throw InputError("spinning lidar " + s.model + ": elevations_deg needs 1 to 256 beams");

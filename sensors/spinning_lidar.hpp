@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "common/params.hpp"
 #include "sensors/range_sensor.hpp"
 
 namespace mineloop::sensors {
@@ -34,6 +35,16 @@ SpinningLidarSettings os1_64();
 
 /// The preset of a model by name ("vlp16", "os1_64"); InputError listing them otherwise.
 SpinningLidarSettings spinningLidarPreset(const std::string& model);
+
+/// The models there are presets of, in the order the schema lists them.
+const std::vector<std::string>& spinningLidarModels();
+
+/// A model's declared parameters (the scenario's keys lidar.MODEL.NAME), defaults its preset's:
+/// rate_hz, range_sigma, dropout, range_resolution, min_range, max_range.
+std::vector<ParamDecl> spinningLidarParams(const std::string& model);
+
+/// The preset with the declared values in `values` applied, validated.
+SpinningLidarSettings spinningLidarSettings(const std::string& model, const ParamValues& values);
 
 /// Throws InputError naming the field (`spinning lidar vlp16: rate_hz = 0 is outside [1, 50]`).
 void validate(const SpinningLidarSettings& s);

@@ -134,9 +134,16 @@ TEST(Scenario, TheSensorListDefaultsToGroundhogsPairAndReadsLidars) {
   EXPECT_DOUBLE_EQ(s.sensor.mounted[0].mount.z, 1.2);  // a lidar's default mast
   EXPECT_DOUBLE_EQ(s.sensor.mounted[0].mount.y, 0.25);
   EXPECT_DOUBLE_EQ(s.sensor.mounted[1].mount.z, 0.5);
-  const sensors::SpinningLidarSettings l = SensorSettings::lidarAt(s.sensor.mounted[0]);
+  const sensors::SpinningLidarSettings l = s.sensor.lidarAt(s.sensor.mounted[0]);
   EXPECT_EQ(l.elevations_deg.size(), 64u);
   EXPECT_DOUBLE_EQ(l.T_vehicle_sensor.translation().y(), 0.25);
+  EXPECT_DOUBLE_EQ(l.noise.max_range, 120.0);  // the preset's, as declared
+  const Scenario slow = parseScenario("robot: {drive_through: true}\nsensors: [{model: vlp16}]\n"
+                                      "lidar: {vlp16: {rate_hz: 5, range_sigma: 0}}\n", "x.yaml");
+  const sensors::SpinningLidarSettings v = slow.sensor.lidarAt(slow.sensor.mounted[0]);
+  EXPECT_DOUBLE_EQ(v.rate_hz, 5.0);
+  EXPECT_DOUBLE_EQ(v.noise.range_sigma, 0.0);
+  EXPECT_DOUBLE_EQ(v.noise.min_range, 0.5);
   // The resolved file writes the list and reads back to the same scenario.
   const Scenario again = parseScenario(resolvedYaml(s), "resolved.yaml");
   EXPECT_EQ(resolvedYaml(again), resolvedYaml(s));
@@ -167,6 +174,13 @@ TEST(Scenario, ABadSensorListNamesTheEntryAndTheKey) {
             std::string::npos);
   EXPECT_NE(errorOf(dt).find("holds no spinning lidar"), std::string::npos);
   EXPECT_EQ(errorOf(dt + "sensors: [{model: vlp16}, {model: lms200}]"), "");
+  // A lidar's declared parameters: bounds per key, and the model's own checks.
+  EXPECT_NE(errorOf(dt + "sensors: [{model: vlp16}]\nlidar: {vlp16: {rate_hz: 40}}")
+                .find("lidar.vlp16.rate_hz = 40 is out of range [5.0, 20.0]"),
+            std::string::npos);
+  EXPECT_NE(errorOf(dt + "sensors: [{model: vlp16}]\nlidar: {vlp16: {min_range: 5, max_range: 2}}")
+                .find("lidar.vlp16.*: spinning lidar vlp16: noise.max_range"),
+            std::string::npos);
 }
 
 }  // namespace

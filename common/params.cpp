@@ -1,9 +1,9 @@
-#include "matcher/params.hpp"
+#include "common/params.hpp"
 
 #include <cmath>
 #include <stdexcept>
 
-namespace mineloop::matcher {
+namespace mineloop {
 
 ParamValues::ParamValues(const std::vector<ParamDecl>& decls) : decls_(decls) {
   for (const ParamDecl& d : decls_) values_[d.name] = d.default_value;
@@ -26,4 +26,4 @@ void ParamValues::set(const std::string& name, double value) {
 
 double ParamValues::get(const std::string& name) const { return values_.at(name); }
 
-}  // namespace mineloop::matcher
+}  // namespace mineloop
