@@ -62,12 +62,29 @@ void Survey::driveThrough(const std::vector<Leg>& legs, const Leg& through, cons
   result_.recoveries += follower.recoveries();
 }
 
+/// The direction of motion on arrival, the odometry chord from kArrivalChordStart to
+/// kArrivalChordEnd metres before the pass: along the corridor of arrival, before the vehicle
+/// turns through the junction (at the pass it is half way through a turn). The odometry yaw
+/// where the track is shorter (not on bruceton's tour: every corridor is longer).
+double Survey::arrivalHeading() const {
+  const double d = odo_.distance();
+  const auto at = [&](double back) {
+    for (const auto& [distance, xy] : track_) {
+      if (distance >= d - back) return xy;
+    }
+    return track_.back().second;
+  };
+  if (track_.empty() || track_.front().first > d - kArrivalChordStart) return odo_.pose().yaw;
+  const Vec2 chord = at(kArrivalChordEnd) - at(kArrivalChordStart);
+  return std::atan2(chord.y(), chord.x());
+}
+
 /// The observation of the junction being passed: the pose now, and the rotations of the
 /// last cloud_radius metres (those still to come join it as they are cast).
 void Survey::pass(Pending current) {
   current.obs.id = observations_++;
   current.obs.time = vehicle_->time();
-  current.obs.arrival_heading = odo_.pose().yaw;
+  current.obs.arrival_heading = arrivalHeading();
   current.obs.odom_local = odo_.pose();
   current.obs.truth.T_world_vehicle = vehicle_->pose();
   current.stop_distance = odo_.distance();

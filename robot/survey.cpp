@@ -171,6 +171,11 @@ void Survey::step(const ControlCommand& cmd) {
   result_.min_uprightness = std::min(result_.min_uprightness, T.linear()(2, 2));
   if (!lidars_.empty())
     history_.add(vehicle_->time(), T, tiltedOdometry(odo_.pose(), T), odo_.distance());
+  if (s_.drive_through) {
+    track_.emplace_back(odo_.distance(), Vec2(odo_.pose().x, odo_.pose().y));
+    while (track_.size() > 2 && track_[1].first < odo_.distance() - kArrivalChordStart - 1.0)
+      track_.pop_front();
+  }
   if (vehicle_->time() + 1e-9 >= next_sample_) {
     result_.trajectory.push_back({vehicle_->time(), T, odo_.pose()});
     next_sample_ += 1.0 / s_.trajectory_rate;

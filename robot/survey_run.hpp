@@ -69,6 +69,9 @@ class Survey {
   /// The observation of the junction being passed: the pose now, and the rotations of the
   /// last cloud_radius metres (those still to come join it as they are cast).
   void pass(Pending current);
+  /// Drive through: the heading of motion on arrival (the odometry chord before the pass).
+  double arrivalHeading() const;
+  static constexpr double kArrivalChordStart = 7.0, kArrivalChordEnd = 4.0;  ///< [m] before
   /// Every lidar rotation completed by now, cast from the true poses it spanned, placed with
   /// odometry, and handed to the observations being built.
   void scanLidars(bool approaching, Pending* current);
@@ -90,6 +93,7 @@ class Survey {
   std::vector<double> lidar_t0_;      ///< [s] start of each lidar's rotation in progress
   std::vector<double> last_slice_distance_;  ///< [m] odometer at each lidar's last 2D slice
   std::uint64_t lidar_stream_ = 0;
+  std::deque<std::pair<double, Vec2>> track_;  ///< drive through: odometer [m], odometry x, y
   std::unique_ptr<Vehicle> vehicle_;
   std::unique_ptr<octomap::OcTree> tree_;
   std::vector<Pending> pending_;

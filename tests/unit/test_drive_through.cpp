@@ -125,6 +125,13 @@ TEST(DriveThrough, ObservationsAreMadeOnTheMoveAndDetectionTakesThemUnchanged) {
     EXPECT_GT(o.node.coverage, 0.8);
     EXPECT_GT(o.scan3d.points.size(), 10000u);
     EXPECT_GT(o.map.scans.size(), 20u);
+    // The heading of motion on arrival points back along a detected corridor (the one arrived
+    // by), though the vehicle passes the junction half way through its turn.
+    double best = 1e9;
+    for (double h : o.node.headings)
+      best = std::min(best, std::abs(std::remainder(h + o.odom_local.yaw - o.arrival_heading - std::numbers::pi,
+                                                    2.0 * std::numbers::pi)));
+    EXPECT_LT(best, 15.0 * std::numbers::pi / 180.0) << "observation " << o.id;
   }
   // It never stopped: the slowest trajectory sample after the start is well above rest.
   double slowest = 1e9;
