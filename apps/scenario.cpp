@@ -548,7 +548,11 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source,
     try {
       s.sensor.lidarAt(m);
     } catch (const InputError& e) {
-      throw InputError(source + ": lidar." + m.model + ".*: " + e.what());
+      // The model names its field ("spinning lidar vlp16: noise.max_range = ..."): the key.
+      std::string what = e.what();
+      const std::string field = "spinning lidar " + m.model + ": noise.";
+      if (what.rfind(field, 0) == 0) what = "lidar." + m.model + "." + what.substr(field.size());
+      throw InputError(source + ": " + what);
     }
   }
   if (!s.robot.drive_through && !only_lasers)

@@ -179,7 +179,7 @@ TEST(Scenario, ABadSensorListNamesTheEntryAndTheKey) {
                 .find("lidar.vlp16.rate_hz = 40 is out of range [5.0, 20.0]"),
             std::string::npos);
   EXPECT_NE(errorOf(dt + "sensors: [{model: vlp16}]\nlidar: {vlp16: {min_range: 5, max_range: 2}}")
-                .find("lidar.vlp16.*: spinning lidar vlp16: noise.max_range"),
+                .find("test.yaml: lidar.vlp16.max_range = 2 is outside [5.1, 1000]"),
             std::string::npos);
 }
 
