@@ -50,6 +50,12 @@ target_compile_options(mineloop_warnings INTERFACE -Wall -Wextra -Wpedantic)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   target_compile_options(mineloop_warnings INTERFACE -Wno-restrict)
 endif()
+# A unity build (the release and sanitize presets) includes the .cpp files into one source, and
+# GCC then takes a type of a file's anonymous namespace held by one of its lambdas for a
+# header's, which is what -Wsubobject-linkage is about; it says nothing about a .cpp file.
+if(CMAKE_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(mineloop_warnings INTERFACE -Wno-subobject-linkage)
+endif()
 
 # CGAL's headers are heavy: only the .cpp files that need them link this.
 add_library(mineloop_cgal INTERFACE)

@@ -7,6 +7,7 @@
 
 #include "common/error.hpp"
 #include "common/geometry.hpp"
+#include "common/stopwatch.hpp"
 
 namespace mineloop::app {
 
@@ -16,10 +17,6 @@ std::string shortest(double v) {
   std::string s(buf, r.ptr);
   if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
   return s;
-}
-
-double secondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 double median(std::vector<double> v) {

@@ -9,6 +9,7 @@
 #include "common/fixed.hpp"
 #include "common/geometry.hpp"
 #include "common/json_fields.hpp"
+#include "common/stopwatch.hpp"
 
 namespace mineloop::app {
 
@@ -16,9 +17,6 @@ using mineloop::fixed;
 
 /// The shortest text that reads back as v, with ".0" on whole numbers ("0.85", "180.0").
 std::string shortest(double v);
-
-/// Wall time since t0 [s].
-double secondsSince(std::chrono::steady_clock::time_point t0);
 
 /// Median of the values (0 when empty).
 double median(std::vector<double> v);

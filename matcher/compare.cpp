@@ -1,5 +1,6 @@
 #include "matcher/compare.hpp"
 
+#include "common/stopwatch.hpp"
 #include "matcher/parallel.hpp"
 #include "matcher/strided.hpp"
 
@@ -163,10 +164,6 @@ void after3d(const Alignment3d& a3, const DegreeModel& m, const MatchSettings& s
   r.probability = m.classifier.probability(r.errors);
   if (r.probability >= m.accept_probability.value_or(s.accept_probability))
     r.stage = Stage::kAccepted;
-}
-
-double secondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 }  // namespace

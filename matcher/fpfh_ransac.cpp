@@ -25,6 +25,7 @@
 #include <limits>
 #include <memory>
 
+#include "common/stopwatch.hpp"
 #include "matcher/parallel.hpp"
 #include "matcher/voxel_thin.hpp"
 
@@ -66,10 +67,6 @@ Settings settingsFrom(const ParamValues& p) {
 /// The position of the ordered pair (i, j), i != j, among n nodes' pairs (i major).
 std::size_t slotOf(std::size_t n, std::size_t i, std::size_t j) {
   return i * (n - 1) + (j < i ? j : j - 1);
-}
-
-double secondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 std::uint64_t splitmix64(std::uint64_t x) {

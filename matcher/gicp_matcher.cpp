@@ -15,6 +15,7 @@
 #include <limits>
 #include <numbers>
 
+#include "common/stopwatch.hpp"
 #include "matcher/parallel.hpp"
 #include "matcher/voxel_thin.hpp"
 
@@ -52,10 +53,6 @@ Settings settingsFrom(const ParamValues& p) {
           p.getInt("max_iterations"),
           p.getInt("covariance_neighbours"),
           static_cast<std::size_t>(p.getInt("max_source"))};
-}
-
-double secondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 /// The node's scan thinned to voxel centroids (voxel_thin.hpp) as a PCL cloud.

@@ -11,13 +11,10 @@
 #include <stdexcept>
 
 #include "common/json_fields.hpp"
+#include "common/stopwatch.hpp"
 
 namespace mineloop::matcher {
 namespace {
-
-double secondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 std::vector<std::string> icpStatusNames() {
   std::vector<std::string> names;

@@ -10,6 +10,7 @@
 
 #include <Eigen/Geometry>
 
+#include "common/stopwatch.hpp"
 #include "matcher/parallel.hpp"
 
 namespace mineloop::matcher {
@@ -156,10 +157,6 @@ PairScore scorePair(const NodeRecord& a, const NodeRecord& b, const ScanContextD
   T.linear() = Eigen::AngleAxisd(d.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   p.T_target_source = T;
   return p;
-}
-
-double secondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 }  // namespace

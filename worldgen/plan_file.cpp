@@ -136,7 +136,7 @@ Polygon2 ringOf(const Feature& f, const std::string& name, double scale) {
   return ringOf(lr, scale);
 }
 
-std::string fmt(double v) {
+std::string numberText(double v) {
   std::ostringstream s;
   s << v;
   return s.str();
@@ -190,7 +190,7 @@ void corridorsForm(const std::vector<const Feature*>& lines, const std::string& 
                        " width: give a numeric 'width' field, a layer name ending in the width, "
                        "or mine.plan.corridor_width");
     if (width < kMinWidth || width > kMaxWidth)
-      throw InputError(name + ": " + f->where + " is " + fmt(width) +
+      throw InputError(name + ": " + f->where + " is " + numberText(width) +
                        " m wide: outside 1 to 25 m, so the plan is likely in another unit "
                        "(mine.plan.units: m or ft)");
     if (!f->geometry->IsSimple())
@@ -252,7 +252,7 @@ PlanOutline readPlanOutline(const std::string& bytes, const std::string& name,
   Vec2 lo = out.boundary.front(), hi = lo;
   for (const Vec2& v : out.boundary) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
   if ((hi - lo).maxCoeff() > kMaxExtent)
-    throw InputError(name + ": the plan is " + fmt((hi - lo).maxCoeff()) +
+    throw InputError(name + ": the plan is " + numberText((hi - lo).maxCoeff()) +
                      " m across: more than 20 km, so it is likely not in metres "
                      "(mine.plan.units: m or ft)");
   out.origin = lo;

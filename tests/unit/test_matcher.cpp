@@ -12,8 +12,6 @@
 namespace mineloop::matcher {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 /// A 2D "junction": points along the walls of four square pillars around the origin, plus a
 /// ring of boundary wall, sampled every `step` metres (asymmetric so that yaw is observable).
 PointList<2> junction2d(double step) {
@@ -269,7 +267,7 @@ TEST(CompareNodes, EightStartSearchRecoversAnyYaw) {
   const PreparedNode b = prepareNode(recordFrom(target, Eigen::Vector2d::Zero(), 4, 4.0));
   MatchSettings s;
   for (int k = 0; k < 16; ++k) {
-    const double yaw = -kPi + 2.0 * kPi * (k + 0.37) / 16.0;
+    const double yaw = -std::numbers::pi + 2.0 * std::numbers::pi * (k + 0.37) / 16.0;
     // The same node seen from a frame rotated by yaw and shifted: its node position is where
     // the shifted origin went, so centring removes the shift.
     const Rigid<2> T_target_source = motion<2>(yaw, Eigen::Vector2d(0.0, 0.0));
@@ -281,7 +279,7 @@ TEST(CompareNodes, EightStartSearchRecoversAnyYaw) {
     ASSERT_TRUE(r.ok);
     const double got =
         std::atan2(r.icp.T_target_source.linear()(1, 0), r.icp.T_target_source.linear()(0, 0));
-    EXPECT_NEAR(std::remainder(got - yaw, 2.0 * kPi), 0.0, 0.01) << "yaw " << yaw;
+    EXPECT_NEAR(std::remainder(got - yaw, 2.0 * std::numbers::pi), 0.0, 0.01) << "yaw " << yaw;
     EXPECT_LT(r.icp.T_target_source.translation().norm(), 0.05);
   }
 }
@@ -408,7 +406,7 @@ TEST(Classifier, GaussianPhiIsTheClassPosteriorWithEqualPriors) {
   EXPECT_NEAR(g.sigma_pos, std::sqrt(2.0 / 3.0), 1e-12);
   EXPECT_NEAR(g.mu_neg, 12.0, 1e-12);
   auto N = [](double e, double mu, double s) {
-    return std::exp(-0.5 * (e - mu) * (e - mu) / (s * s)) / (s * std::sqrt(2 * kPi));
+    return std::exp(-0.5 * (e - mu) * (e - mu) / (s * s)) / (s * std::sqrt(2 * std::numbers::pi));
   };
   for (double e : {0.0, 2.0, 5.0, 7.0}) {
     const double want =

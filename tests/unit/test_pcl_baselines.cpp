@@ -17,7 +17,6 @@
 namespace mineloop::matcher {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 constexpr double kFloor = -0.5, kRoof = 1.5;  ///< [m] in the node frame (a 2 m seam)
 
 struct Box {
@@ -144,13 +143,14 @@ NodeRecord scan(const Junction& j, std::size_t n, const Eigen::Isometry3d& T_S_j
 
 Eigen::Isometry3d motion(double yaw_deg, const Eigen::Vector3d& t) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = Eigen::AngleAxisd(yaw_deg * kPi / 180.0, Eigen::Vector3d::UnitZ()).matrix();
+  T.linear() =
+      Eigen::AngleAxisd(yaw_deg * std::numbers::pi / 180.0, Eigen::Vector3d::UnitZ()).matrix();
   T.translation() = t;
   return T;
 }
 
 double rotationErrorDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
-  return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle() * 180.0 / kPi;
+  return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle() * 180.0 / std::numbers::pi;
 }
 
 /// Two nodes: 0 the target (junction frame), 1 the source, p_target = T_target_source * p_source.

@@ -18,8 +18,6 @@
 namespace mineloop::robot {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 // ---- odometry ---------------------------------------------------------------------------
 
 struct DriftStats {
@@ -69,7 +67,7 @@ TEST(Odometry, GyroBiasAndNoiseGrowAsExpected) {
 TEST(Odometry, IntegratesACircleExactlyWithoutNoise) {
   Odometry odo({0.0, 0.0, 0.0, 0.0}, 1);
   const double dt = 1.0 / 120.0, R = 5.0, v = 1.0;
-  const int steps = static_cast<int>(std::round(2.0 * kPi * R / v / dt));
+  const int steps = static_cast<int>(std::round(2.0 * std::numbers::pi * R / v / dt));
   for (int k = 0; k < steps; ++k) odo.update(v * dt, v / R, dt);
   EXPECT_NEAR(odo.pose().x, 0.0, 0.01);
   EXPECT_NEAR(odo.pose().y, 0.0, 0.01);
@@ -132,7 +130,7 @@ TEST(Survey, AShortDriveStaysInTheCorridorsAndUpright) {
   const SurveyResult r = runSurvey(mine, app::surveySettings(sc), 3);
   ASSERT_EQ(r.observations.size(), 3u);
   EXPECT_EQ(r.recoveries, 0);
-  EXPECT_GT(r.min_uprightness, std::cos(10.0 * kPi / 180.0));
+  EXPECT_GT(r.min_uprightness, std::cos(10.0 * std::numbers::pi / 180.0));
   const worldgen::FreeSpace free = worldgen::freeSpace(mine.plan);
   const VehicleSettings v;
   ASSERT_GT(r.trajectory.size(), 100u);
@@ -207,7 +205,7 @@ ScanSlice scanFrom(const std::vector<Segment>& walls, const Eigen::Vector2d& o) 
   ScanSlice s;
   s.origin = o;
   for (int k = 0; k < 720; ++k) {
-    const double a = k * kPi / 360.0;
+    const double a = k * std::numbers::pi / 360.0;
     const Eigen::Vector2d d(std::cos(a), std::sin(a));
     double best = 30.0;
     for (const Segment& w : walls) {
@@ -316,7 +314,7 @@ TEST(NodeDetection, DeadEndHasDegreeOne) {
 TEST(NodeDetection, CoverageCountsOnlyTheSectorsThatWereSeen) {
   std::vector<Eigen::Vector2d> half;
   for (int k = 0; k < 180; ++k) {
-    const double a = -0.5 * kPi + k * kPi / 180.0;  // the front half only
+    const double a = -0.5 * std::numbers::pi + k * std::numbers::pi / 180.0;  // the front half only
     half.emplace_back(5.0 * std::cos(a), 5.0 * std::sin(a));
   }
   EXPECT_NEAR(angularCoverage(half, Eigen::Vector2d::Zero(), 15.0, 72), 0.5, 1.0 / 72 + 1e-9);

@@ -11,14 +11,12 @@
 namespace mineloop::matcher {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 Eigen::Vector3d polar(double r, double azimuth_rad, double z) {
   return {r * std::cos(azimuth_rad), r * std::sin(azimuth_rad), z};
 }
 
 double deg(double d) {
-  return d * kPi / 180.0;
+  return d * std::numbers::pi / 180.0;
 }
 
 struct PolarPoint {
@@ -36,7 +34,7 @@ std::vector<PolarPoint> sectorCloud(std::uint64_t seed, int sectors, std::size_t
   while (p.size() < n) {
     const int s = sector(rng);
     if (s >= 10 && s < 15) continue;
-    const double az = (s + 0.5 + 0.8 * (u(rng) - 0.5)) * 2.0 * kPi / sectors;
+    const double az = (s + 0.5 + 0.8 * (u(rng) - 0.5)) * 2.0 * std::numbers::pi / sectors;
     p.push_back({0.5 + 28.0 * u(rng), az, -1.5 + 3.0 * u(rng)});
   }
   return p;
@@ -143,7 +141,7 @@ TEST(ScanContextDistance, EqualsTheBruteForceMinimumOverShifts) {
 
 TEST(ScanContextDistance, RotationByKSectorsIsFoundAtShiftKWithItsYaw) {
   const ScanContextSettings s;
-  const double step = 2.0 * kPi / s.sectors;
+  const double step = 2.0 * std::numbers::pi / s.sectors;
   const std::vector<PolarPoint> cloud = sectorCloud(7, s.sectors, 4000);
   const std::vector<Eigen::Vector3d> source = points(cloud, 0.0);
   const ScanContextDescriptor a = scanContext(source, s);
@@ -152,7 +150,7 @@ TEST(ScanContextDistance, RotationByKSectorsIsFoundAtShiftKWithItsYaw) {
     const ScanContextDistance d = scanContextDistance(a, scanContext(target, s));
     EXPECT_NEAR(d.distance, 0.0, 1e-12) << k;
     EXPECT_EQ(d.shift, k % s.sectors) << k;
-    EXPECT_LE(std::abs(d.yaw_rad), kPi) << k;
+    EXPECT_LE(std::abs(d.yaw_rad), std::numbers::pi) << k;
     double worst = 0.0;  // p_target = R_z(yaw) p_source, point by point
     for (std::size_t m = 0; m < source.size(); ++m)
       worst = std::max(worst, (rotZ(d.yaw_rad) * source[m] - target[m]).norm());
@@ -188,17 +186,17 @@ std::vector<Eigen::Vector3d> observe(std::uint64_t place, std::uint64_t obs_seed
   std::normal_distribution<double> noise(0.0, 0.01);
   std::vector<Eigen::Vector3d> objects;  // (x, y, top)
   for (int k = 0; k < 30; ++k) {
-    const Eigen::Vector3d c = polar(2.0 + 26.0 * u(world), 2.0 * kPi * u(world), 0.0);
+    const Eigen::Vector3d c = polar(2.0 + 26.0 * u(world), 2.0 * std::numbers::pi * u(world), 0.0);
     objects.emplace_back(c.x(), c.y(), 0.3 + 2.5 * u(world));
   }
   std::vector<Eigen::Vector3d> p;
   for (int k = 0; k < 3000; ++k) {
     Eigen::Vector3d q;
     if (u(rng) < 0.3) {
-      q = polar(30.0 * std::sqrt(u(rng)), 2.0 * kPi * u(rng), -1.0);
+      q = polar(30.0 * std::sqrt(u(rng)), 2.0 * std::numbers::pi * u(rng), -1.0);
     } else {
       const Eigen::Vector3d& o = objects[static_cast<std::size_t>(u(rng) * 30) % 30];
-      q = polar(0.7 * std::sqrt(u(rng)), 2.0 * kPi * u(rng), -1.0 + o.z() * u(rng));
+      q = polar(0.7 * std::sqrt(u(rng)), 2.0 * std::numbers::pi * u(rng), -1.0 + o.z() * u(rng));
       q.head<2>() += o.head<2>();
     }
     p.push_back(rotZ(yaw) * (q + Eigen::Vector3d(noise(rng), noise(rng), noise(rng))));
@@ -231,7 +229,7 @@ Places places() {
 }
 
 double wrap(double a) {
-  return std::remainder(a, 2.0 * kPi);
+  return std::remainder(a, 2.0 * std::numbers::pi);
 }
 
 TEST(ScanContextMatcher, TrainingAcceptsExactlyTheTruePairsWithTheStageConventions) {
@@ -277,7 +275,7 @@ TEST(ScanContextMatcher, TrainingAcceptsExactlyTheTruePairsWithTheStageConventio
       EXPECT_LT(T.translation().norm(), 1e-15);
       EXPECT_LT((T.linear() * Eigen::Vector3d::UnitZ() - Eigen::Vector3d::UnitZ()).norm(), 1e-12);
       const double yaw = std::atan2(T.linear()(1, 0), T.linear()(0, 0));
-      EXPECT_NEAR(yaw, p.features[1] * kPi / 180.0, 1e-9);
+      EXPECT_NEAR(yaw, p.features[1] * std::numbers::pi / 180.0, 1e-9);
       if (x.correct[i][j]) {  // p_target = R(yaw_j - yaw_i) p_source, to within a sector
         EXPECT_LT(std::abs(wrap(yaw - (x.yaw[j] - x.yaw[i]))), deg(6.0)) << i << " -> " << j;
       }
@@ -290,7 +288,7 @@ TEST(ScanContextMatcher, TransformMapsTheSourceScanOntoTheTarget) {
   const std::vector<PolarPoint> cloud = sectorCloud(11, s.sectors, 3000);
   std::vector<NodeRecord> nodes(2);
   nodes[0].points3d = points(cloud, 0.0);
-  nodes[1].points3d = points(cloud, 23 * 2.0 * kPi / s.sectors);  // 138 deg
+  nodes[1].points3d = points(cloud, 23 * 2.0 * std::numbers::pi / s.sectors);  // 138 deg
   nodes[0].degree = nodes[1].degree = 3;
   nodes[1].id = 1;
   const ScoreRun run = ScanContextMatcher(ParamValues(scanContextParams())).scoreAll(nodes);

@@ -20,8 +20,6 @@ using test_geometry::box;
 using test_geometry::boxRange;
 using test_geometry::cylinder;
 
-constexpr double kPi = std::numbers::pi;
-
 TriMesh merge(TriMesh a, const TriMesh& b) {
   const int base = static_cast<int>(a.vertices.size());
   a.vertices.insert(a.vertices.end(), b.vertices.begin(), b.vertices.end());
@@ -48,7 +46,7 @@ TEST(RaycastScene, PlaneRangesAreExact) {
   const TriMesh floor = box(Eigen::Vector3d(-50, -50, -1), Eigen::Vector3d(50, 50, 0));
   const RaycastScene scene(floor);
   for (double elev : {-10.0, -30.0, -60.0, -89.0}) {
-    const double e = elev * kPi / 180.0;
+    const double e = elev * std::numbers::pi / 180.0;
     const Ray ray{Eigen::Vector3f(1, 2, 1.5f), Eigen::Vector3f(std::cos(e), 0, std::sin(e)), 80};
     const RayHit hit = scene.cast(ray);
     ASSERT_TRUE(hit.hit());
@@ -139,7 +137,7 @@ TEST(Lms200, CylinderRangesMatchTheAnalyticDistances) {
   const LaserScan scan = laser.scan2d(scene, pose(0, 0, 1, 0), 1, 0);
   int hits = 0;
   for (const LaserReturn& r : scan.returns) {
-    const double a = r.beam_deg * kPi / 180.0;
+    const double a = r.beam_deg * std::numbers::pi / 180.0;
     const Eigen::Vector2d d(std::cos(a), std::sin(a)), c(cx, cy);
     // |t d - c| = R: t = d.c - sqrt((d.c)^2 - |c|^2 + R^2)
     const double dc = d.dot(c), disc = dc * dc - c.squaredNorm() + radius * radius;
@@ -168,7 +166,8 @@ TEST(Lms200, FanHasTheRightBeamsAtTheRightAngles) {
     for (int i = 0; i < beams; ++i) {
       const LaserReturn& r = scan.returns[i];
       EXPECT_NEAR(r.beam_deg, -90.0 + i * step, 1e-4);
-      const double measured = std::atan2(r.point_mount.y(), r.point_mount.x()) * 180.0 / kPi;
+      const double measured =
+          std::atan2(r.point_mount.y(), r.point_mount.x()) * 180.0 / std::numbers::pi;
       EXPECT_NEAR(measured, r.beam_deg, 1e-3);
       EXPECT_NEAR(r.point_mount.z(), 0.0, 1e-5);  // tilt 0: the scan plane
     }
@@ -192,7 +191,7 @@ TEST(Lms200, SweepCoversExactlyTheTiltRange) {
   for (int line = 0; line < scan.lines; ++line) {
     const LaserReturn& centre = scan.returns[line * scan.beams + scan.beams / 2];
     const Eigen::Vector3f p = centre.point_mount;
-    EXPECT_NEAR(std::atan2(p.z(), p.x()) * 180.0 / kPi, centre.tilt_deg, 1e-3);
+    EXPECT_NEAR(std::atan2(p.z(), p.x()) * 180.0 / std::numbers::pi, centre.tilt_deg, 1e-3);
   }
 }
 
@@ -262,7 +261,7 @@ TEST(Lms200, DropoutGrowsWithIncidenceAngle) {
   std::size_t n = 0, dropped = 0;
   double expected = 0.0, variance = 0.0;
   for (const LaserReturn& r : scan.returns) {
-    const double a = r.beam_deg * kPi / 180.0;
+    const double a = r.beam_deg * std::numbers::pi / 180.0;
     if (std::abs(r.tilt_deg) > 5 || std::abs(r.beam_deg) < 10) continue;  // side walls only
     const double dy = std::abs(std::sin(a));
     const double p = 0.8 * (1.0 - dy) * (1.0 - dy);
@@ -286,7 +285,8 @@ TEST(Lms200, MixedPixelsAppearOnlyAtDepthDiscontinuities) {
   s.noise.beam_divergence_deg = 1.0;
   s.noise.divergence_rays = 3;
   const LaserScan scan = Lms200(s).scan2d(scene, pose(0, 0, 0, 0), 1, 0);
-  const double edge = std::atan2(0.5, 4.0) * 180.0 / kPi;  // the post's edges at +-7.1 deg
+  const double edge =
+      std::atan2(0.5, 4.0) * 180.0 / std::numbers::pi;  // the post's edges at +-7.1 deg
   int mixed = 0;
   for (const LaserReturn& r : scan.returns) {
     if (!(r.flags & LaserReturn::kMixed)) continue;
@@ -337,7 +337,7 @@ TEST(Lms200, SweepFromAMovingPlatformUsesEachLinesPose) {
   for (int line = 0; line < scan.lines; ++line) {
     const LaserReturn& centre = scan.returns[line * scan.beams + scan.beams / 2];
     const double x_vehicle = v * (line + 0.25) * period;
-    const double t = centre.tilt_deg * kPi / 180.0;
+    const double t = centre.tilt_deg * std::numbers::pi / 180.0;
     EXPECT_NEAR(centre.range, (10.0 - x_vehicle) / std::cos(t), 1e-3) << line;
   }
   // A stationary sweep is the moving one with a constant pose.
