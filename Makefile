@@ -16,8 +16,14 @@ demo: build
 	@build/bin/mineloop run scenarios/default.yaml -o out/default
 	@echo "demo: output written to out/default (open out/default/report.md: the figures are in out/default/figures/)"
 
-test: build test-sanitize
-	@ctest --preset release -j $(JOBS)
+# The unit tests run once, under ASan + UBSan; every other test on the Release build of the CLI.
+test: test-sanitize
+	@cmake --preset release >/dev/null
+	@cmake --build --preset release -j $(JOBS) --target mineloop mineloop_bench
+	@ctest --preset integration -j $(JOBS)
+
+test-unit: build
+	@ctest --preset release -L unit -j $(JOBS)
 
 test-sanitize: deps
 	@cmake --preset sanitize >/dev/null

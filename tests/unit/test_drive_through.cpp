@@ -145,7 +145,8 @@ TEST(DriveThrough, ObservationsAreMadeOnTheMoveAndDetectionTakesThemUnchanged) {
 }
 
 TEST(DriveThrough, SameBytesOnOneAndTwoThreads) {
-  const app::Scenario sc = vlp16Bruceton({"robot.max_legs=1"});
+  // One leg at 2 m/s: half the rotations of the cruise speed, the same code paths.
+  const app::Scenario sc = vlp16Bruceton({"robot.max_legs=1", "robot.speed=2"});
   const worldgen::Mine mine = app::generateForScenario(sc);
   const SurveySettings s = app::surveySettings(sc);
   SurveyResult a, b;
