@@ -15,6 +15,7 @@
 #include "matcher/paper_matcher.hpp"
 #include "matcher/paper_model.hpp"
 #include "common/error.hpp"
+#include "common/stopwatch.hpp"
 
 namespace mineloop::app {
 namespace {

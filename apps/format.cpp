@@ -7,7 +7,6 @@
 
 #include "common/error.hpp"
 #include "common/geometry.hpp"
-#include "common/stopwatch.hpp"
 
 namespace mineloop::app {
 

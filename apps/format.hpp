@@ -1,7 +1,6 @@
 #pragma once
 /// Small helpers shared by the app layer: number formatting, poses, JSON fields, wall time.
 #include <Eigen/Geometry>
-#include <chrono>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -9,7 +8,6 @@
 #include "common/fixed.hpp"
 #include "common/geometry.hpp"
 #include "common/json_fields.hpp"
-#include "common/stopwatch.hpp"
 
 namespace mineloop::app {
 

@@ -8,6 +8,7 @@
 #include "apps/report.hpp"
 #include "apps/scenario.hpp"
 #include "common/error.hpp"
+#include "common/stopwatch.hpp"
 #include "results/grade_json.hpp"
 #include "results/pair_files.hpp"
 

@@ -11,6 +11,7 @@
 #include "apps/map_figure.hpp"
 #include "common/pcd.hpp"
 #include "common/raster.hpp"
+#include "common/stopwatch.hpp"
 
 namespace mineloop::app {
 namespace {

@@ -17,6 +17,7 @@
 #include "apps/output.hpp"
 #include "common/error.hpp"
 #include "common/rng.hpp"
+#include "common/stopwatch.hpp"
 
 namespace mineloop::app {
 namespace {

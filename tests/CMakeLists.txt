@@ -14,15 +14,15 @@ gtest_discover_tests(mineloop_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 # End-to-end tests of the CLI: exit codes, files written, determinism. Three scripts, so that
 # CTest runs them side by side: the commands on the default mine and bad input (cli), the
 # paper's chain on bruceton (bruceton), every matcher and the mapper on a small mine (matchers).
-# COST is their time in seconds on 2 cores, so that a fresh build starts the longest first.
-foreach(name_cost cli:150 bruceton:330 matchers:200)
-  string(REPLACE ":" ";" name_cost ${name_cost})
-  list(GET name_cost 0 name)
-  list(GET name_cost 1 cost)
+# COST is about their time in seconds on 2 cores, so that a fresh build starts the longest first.
+function(mineloop_e2e name cost)
   add_test(NAME e2e.${name} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/${name}.sh
            $<TARGET_FILE:mineloop> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/e2e-${name})
   set_tests_properties(e2e.${name} PROPERTIES LABELS e2e TIMEOUT 3000 COST ${cost})
-endforeach()
+endfunction()
+mineloop_e2e(cli 85)
+mineloop_e2e(bruceton 330)
+mineloop_e2e(matchers 110)
 
 # Sweeps: the same merged bytes serially, in shards, under mpirun -np 2 and after a resume.
 add_test(NAME sweep.distributed COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep/distributed.sh
