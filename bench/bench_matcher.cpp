@@ -6,8 +6,11 @@
 // - IcpRevisit_*: what the matcher's 3D stage runs, a junction met again: the prepared source
 //   (1,000 points within 15 m) of the second visit onto the first visit's cropped scan, from the
 //   2D alignment of the pair.
+// and the 2D stage's alignment from its 8 starts (Align2d_*), the closest points found by the
+// walk on the target's Delaunay graph (kdtree.hpp) or by the k-d tree's search alone, on the
+// same revisit and on its source against another junction's node.
 // Run in Release:
-//   build/bin/mineloop_bench --benchmark_filter=Icp
+//   build/bin/mineloop_bench --benchmark_filter='Icp|Align2d'
 // PCL's templates are compiled into this file (PCL_NO_PRECOMPILE): the faster of the two ways
 // to use Debian's PCL (DEPENDENCIES.md, trap 1), so the baseline is the strong one.
 #define PCL_NO_PRECOMPILE
@@ -130,6 +133,7 @@ void BM_Icp_PclIterativeClosestPoint(benchmark::State& state) {
 struct Revisit {
   matcher::PreparedNode source, target;
   matcher::Rigid<3> T_init;
+  matcher::PreparedNode other;  ///< an observation of another junction of the same degree
 };
 
 const Revisit& revisit() {
@@ -142,9 +146,15 @@ const Revisit& revisit() {
       for (std::size_t i = 0; i < j && second == 0; ++i)
         if (ds.truth.junction.at(i) == ds.truth.junction.at(j)) first = i, second = j;
     if (second == 0) throw std::runtime_error("no junction met twice in the first legs");
+    std::size_t other = 0;
+    while (other < ds.nodes.size() && (ds.truth.junction.at(other) == ds.truth.junction.at(first) ||
+                                       ds.nodes[other].degree != ds.nodes[first].degree))
+      ++other;
+    if (other == ds.nodes.size()) throw std::runtime_error("no other junction of the degree");
     Revisit x;
     x.source = matcher::prepareNode(ds.nodes[second]);
     x.target = matcher::prepareNode(ds.nodes[first]);
+    x.other = matcher::prepareNode(ds.nodes[other]);
     const matcher::MatchSettings settings;
     const matcher::Alignment2d a2 = matcher::align2d(x.source, x.target, settings);
     x.T_init = matcher::Rigid<3>::Identity();  // x, y and yaw of the 2D alignment, as align3d
@@ -181,8 +191,32 @@ void BM_IcpRevisit_PclIterativeClosestPoint(benchmark::State& state) {
             v.T_init.matrix().cast<float>());
 }
 
+/// align2d (8 starts, TrICP from each, as the 2D stage runs it) of the revisit's source onto
+/// its first visit (Arg 0) or onto another junction (Arg 1), the target's tree with the walk
+/// on or off.
+void runAlign2d(benchmark::State& state, bool walk) {
+  const Revisit& v = revisit();
+  const matcher::PreparedNode& given = state.range(0) == 0 ? v.target : v.other;
+  matcher::PreparedNode target;
+  target.tree2d = matcher::KdTree<2>(given.tree2d.points(), walk);
+  const matcher::MatchSettings settings;
+  double mse = 0.0;
+  for (auto _ : state) {
+    const matcher::Alignment2d a = matcher::align2d(v.source, target, settings);
+    benchmark::DoNotOptimize(a.icp.mse);
+    mse = a.icp.mse;
+  }
+  state.counters["source_points"] = static_cast<double>(v.source.source2d.size());
+  state.counters["target_points"] = static_cast<double>(given.tree2d.points().size());
+  state.counters["mse"] = mse;  // [m^2] the same with the walk on and off
+}
+void BM_Align2d_DelaunayWalk(benchmark::State& state) { runAlign2d(state, true); }
+void BM_Align2d_TreeSearch(benchmark::State& state) { runAlign2d(state, false); }
+
 }  // namespace
 
+BENCHMARK(BM_Align2d_DelaunayWalk)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Align2d_TreeSearch)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Icp_TrimmedIcp3d)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Icp_PclIterativeClosestPoint)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_IcpRevisit_TrimmedIcp3d)->Unit(benchmark::kMicrosecond)->UseRealTime();

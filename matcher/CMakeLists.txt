@@ -1,5 +1,13 @@
 # Node matchers: the interface and registry, the paper's (Sec. 3) and the baselines. No
 # simulator type, no Bullet, Embree or worldgen: they run on real robot data too.
+# The k-d tree's 2D walk on the Delaunay graph (CGAL inside): a library of its own, so that
+# CGAL's -frounding-math reaches this file only and not the matcher's arithmetic.
+add_library(mineloop_matcher_delaunay OBJECT delaunay_walk.cpp)
+set_target_properties(mineloop_matcher_delaunay PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(mineloop_matcher_delaunay PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(mineloop_matcher_delaunay PUBLIC Eigen3::Eigen
+                      PRIVATE mineloop_warnings mineloop_cgal)
+
 add_library(mineloop_matcher
   calibration.cpp        # a matcher's output as a likelihood ratio (for mappers)
   registry.cpp           # matchers by name
@@ -26,7 +34,7 @@ target_include_directories(mineloop_matcher PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(mineloop_matcher SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(mineloop_matcher
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE nanoflann::nanoflann TBB::tbb mineloop_warnings
+  PRIVATE nanoflann::nanoflann TBB::tbb mineloop_warnings mineloop_matcher_delaunay
           # PCL's templates are compiled into the two files that use it (trap 1)
           pcl_registration pcl_features pcl_filters pcl_kdtree pcl_search pcl_common
           FLANN::FLANN)

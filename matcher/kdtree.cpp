@@ -10,6 +10,8 @@
 #include <limits>
 #include <nanoflann.hpp>
 
+#include "matcher/delaunay_walk.hpp"
+
 namespace mineloop::matcher {
 namespace {
 
@@ -70,6 +72,9 @@ struct KdTree<D>::Impl {
   bool floats_exact = false;
   std::array<float, D> box_low{}, box_high{};  ///< nanoflann's root bounding box
   int depth = 0;                               ///< inner nodes on the longest root-leaf path
+  /// 2D: the hinted query answered by a walk on the Delaunay graph when it can certify the
+  /// answer (delaunay_walk.hpp), the same point the search below finds, in fewer steps.
+  std::unique_ptr<DelaunayWalk> walk;
 
   template <class NfNode>
   void count(const NfNode* n, std::size_t& node_count, std::size_t& group_count) const;
@@ -163,7 +168,7 @@ void KdTree<D>::Impl::flatten(const NfNode* n, const std::vector<Eigen::Matrix<f
 }
 
 template <int D>
-KdTree<D>::KdTree(PointList<D> points) : impl_(std::make_unique<Impl>()) {
+KdTree<D>::KdTree(PointList<D> points, bool walk) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.points = std::move(points);
   if (m.points.empty()) return;
@@ -186,6 +191,8 @@ KdTree<D>::KdTree(PointList<D> points) : impl_(std::make_unique<Impl>()) {
     m.box_low[d] = tree.root_bbox[d].low;
     m.box_high[d] = tree.root_bbox[d].high;
   }
+  if constexpr (D == 2)
+    if (walk) m.walk = std::make_unique<DelaunayWalk>(pf);
 }
 
 template <int D>
@@ -363,6 +370,14 @@ std::pair<unsigned, double> KdTree<D>::nearest(const Point<D>& query) const {
 template <int D>
 std::pair<unsigned, double> KdTree<D>::nearest(const Point<D>& query, unsigned hint) const {
   const Impl& m = *impl_;
+  if constexpr (D == 2) {
+    if (m.walk && hint < m.points.size()) {
+      const std::uint32_t i = m.walk->nearest(query.template cast<float>(), hint);
+      // The point the search finds; its distance as the search computes it (the point is its
+      // single-precision copy exactly, or the double one kept beside it).
+      if (i != DelaunayWalk::kNone) return {i, (m.points[i] - query).squaredNorm()};
+    }
+  }
   return m.nearest(query,
                    hint < m.slot_of.size() ? m.slot_of[hint]
                                            : std::numeric_limits<std::uint32_t>::max(),

@@ -23,7 +23,11 @@ using PointList = std::vector<Point<D>>;
 template <int D>
 class KdTree {
  public:
-  explicit KdTree(PointList<D> points);
+  /// `walk`: in 2D, hinted queries are answered by a walk on the points' Delaunay graph
+  /// wherever the walk can certify its answer (delaunay_walk.hpp), and by the search
+  /// otherwise: the same answers, in a few distance computations. False: always the search
+  /// (to measure one against the other).
+  explicit KdTree(PointList<D> points, bool walk = true);
   ~KdTree();
   KdTree(KdTree&&) noexcept;
   KdTree& operator=(KdTree&&) noexcept;
