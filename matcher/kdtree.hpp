@@ -40,7 +40,7 @@ class KdTree {
   /// it (the previous iteration's closest point in an alignment): the search starts with that
   /// point's distance as the bound to beat, so it prunes from its first leaf on. Of equally
   /// near points it still returns the first the unbounded search meets. `hint` out of range:
-  /// no hint.
+  /// no hint. In 2D the walk (see the constructor) answers first when it can.
   std::pair<unsigned, double> nearest(const Point<D>& query, unsigned hint) const;
   /// nearest(query, hint), and a lower bound `others2` [m^2] on the single-precision squared
   /// distance from `query` to every other point: the search goes on `guard` [m] past the
