@@ -25,14 +25,14 @@ float squaredDistance(const Eigen::Vector2f& q, float x, float y) {
   return t0 * t0 + t1 * t1;
 }
 
-/// The Delaunay edges (a, b) of the points standing for themselves (vertex_of[k] == k). CGAL's
-/// exact predicates make it a true Delaunay triangulation of these coordinates. Empty when
-/// the points span no triangle.
+/// The Delaunay edges (a, b) of the points `sites` (indices into `points`, no two at the same
+/// coordinates). CGAL's exact predicates make it a true Delaunay triangulation of these
+/// coordinates. Empty when the points span no triangle.
 std::vector<std::pair<std::uint32_t, std::uint32_t>> delaunayEdges(
-    const std::vector<Eigen::Vector2f>& points, const std::vector<std::uint32_t>& vertex_of) {
+    const std::vector<Eigen::Vector2f>& points, const std::vector<std::uint32_t>& site_indices) {
   std::vector<std::pair<K::Point_2, std::uint32_t>> sites;
-  for (std::uint32_t k = 0; k < points.size(); ++k)
-    if (vertex_of[k] == k) sites.emplace_back(K::Point_2(points[k].x(), points[k].y()), k);
+  for (const std::uint32_t k : site_indices)
+    sites.emplace_back(K::Point_2(points[k].x(), points[k].y()), k);
   const Delaunay dt(sites.begin(), sites.end());
   std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
   if (dt.dimension() < 2) return edges;
@@ -51,21 +51,20 @@ DelaunayWalk::DelaunayWalk(const std::vector<Eigen::Vector2f>& points) : points_
   if (n < 3 || !std::all_of(points_.begin(), points_.end(),
                             [](const Eigen::Vector2f& p) { return p.allFinite(); }))
     return;
-  // Points with the same coordinates: the first of them stands for all, and each is marked.
-  std::vector<std::uint32_t> by_place(n);
+  // Points with the same coordinates: each is marked, and the first of them is the site.
+  std::vector<std::uint32_t> by_place(n), sites;
   std::iota(by_place.begin(), by_place.end(), 0u);
   const auto place = [&](std::uint32_t k) { return std::pair(points_[k].x(), points_[k].y()); };
   std::sort(by_place.begin(), by_place.end(), [&](std::uint32_t a, std::uint32_t b) {
     return place(a) != place(b) ? place(a) < place(b) : a < b;
   });
-  vertex_of_.resize(n);
   shared_.assign(n, 0);
   for (std::size_t k = 0; k < n; ++k) {
     const bool same = k > 0 && place(by_place[k]) == place(by_place[k - 1]);
-    vertex_of_[by_place[k]] = same ? vertex_of_[by_place[k - 1]] : by_place[k];
     if (same) shared_[by_place[k]] = shared_[by_place[k - 1]] = 1;
+    if (!same) sites.push_back(by_place[k]);
   }
-  const auto edges = delaunayEdges(points_, vertex_of_);
+  const auto edges = delaunayEdges(points_, sites);
   if (edges.empty()) return;
   // Adjacency in compressed rows, each point's neighbours by index.
   first_.assign(n + 1, 0);
@@ -88,8 +87,9 @@ DelaunayWalk::DelaunayWalk(const std::vector<Eigen::Vector2f>& points) : points_
 }
 
 std::uint32_t DelaunayWalk::nearest(const Eigen::Vector2f& q, std::uint32_t start) const {
-  if (first_.empty() || start >= vertex_of_.size()) return kNone;
-  std::uint32_t v = vertex_of_[start];
+  // A start that is not a site (a repeated point) has no neighbours, and is marked shared.
+  if (first_.empty() || start >= shared_.size() || shared_[start]) return kNone;
+  std::uint32_t v = start;
   float dv = squaredDistance(q, points_[v].x(), points_[v].y());
   for (int step = 0; step < kMaxSteps; ++step) {
     float least = std::numeric_limits<float>::infinity();

@@ -35,7 +35,8 @@ class DelaunayWalk {
 
   /// The index of the point nearest `q`, descending from point `start`, when no other point
   /// comes within kMargin of its squared distance [m^2] (relative) and no other point has its
-  /// coordinates; kNone otherwise (the caller then searches the tree).
+  /// coordinates; kNone otherwise (the caller then searches the tree), and from a start that
+  /// shares its coordinates with another point.
   std::uint32_t nearest(const Eigen::Vector2f& q, std::uint32_t start) const;
 
   /// Relative margin on squared distances: single-precision rounding moves a squared
@@ -50,9 +51,7 @@ class DelaunayWalk {
   std::vector<Eigen::Vector2f> points_;
   std::vector<std::uint32_t> first_;      ///< point k's neighbours: [first_[k], first_[k + 1])
   std::vector<Neighbour> neighbours_;
-  std::vector<std::uint32_t> vertex_of_;  ///< the point standing for each (itself, or the
-                                          ///< first point with the same coordinates)
-  std::vector<std::uint8_t> shared_;      ///< 1: another point has the same coordinates
+  std::vector<std::uint8_t> shared_;  ///< 1: another point has the same coordinates
 };
 
 }  // namespace mineloop::matcher

@@ -371,7 +371,7 @@ template <int D>
 std::pair<unsigned, double> KdTree<D>::nearest(const Point<D>& query, unsigned hint) const {
   const Impl& m = *impl_;
   if constexpr (D == 2) {
-    if (m.walk && hint < m.points.size()) {
+    if (m.walk) {  // it declines a hint out of range
       const std::uint32_t i = m.walk->nearest(query.template cast<float>(), hint);
       // The point the search finds; its distance as the search computes it (the point is its
       // single-precision copy exactly, or the double one kept beside it).

@@ -74,36 +74,27 @@ bool walkAndCheck(const DelaunayWalk& walk, const Points& points, const Eigen::V
 }
 
 /// Queries anywhere from random starts (long walks, which may decline), then queries moving a
-/// few centimetres at a time from the last answer, as an alignment's iterations make them:
-/// `share` of those answered.
-void expectNearestOrNone(const Points& points, std::mt19937& rng, double& share) {
+/// few centimetres at a time from the last answer, as an alignment's iterations make them.
+/// Returns the share of those answered.
+double answeredShare(const Points& points, std::mt19937& rng) {
   const DelaunayWalk walk(points);
-  ASSERT_TRUE(walk.usable());
+  EXPECT_TRUE(walk.usable());
   std::uniform_real_distribution<float> u(-25.0f, 25.0f), step(-0.03f, 0.03f);
-  std::uint32_t got = 0, last = 0;
-  for (int k = 0; k < 2000; ++k) {
+  std::uint32_t got = 0;
+  for (int k = 0; k < 2000 && !::testing::Test::HasFailure(); ++k)
     walkAndCheck(walk, points, Eigen::Vector2f(u(rng), u(rng)),
                  static_cast<std::uint32_t>(rng() % points.size()), got);
-    if (::testing::Test::HasFailure()) return;
-  }
   int answered = 0, asked = 0;
-  for (int path = 0; path < 40; ++path) {
+  for (int path = 0; path < 40 && !::testing::Test::HasFailure(); ++path) {
     Eigen::Vector2f q = points[rng() % points.size()] + Eigen::Vector2f(5.0f * step(rng), 0.0f);
-    last = bruteForceNearest(points, q);
+    std::uint32_t last = bruteForceNearest(points, q);
     for (int k = 0; k < 100; ++k, ++asked) {
       q += Eigen::Vector2f(step(rng), step(rng));
       answered += walkAndCheck(walk, points, q, last, got);
       last = got;
     }
-    if (::testing::Test::HasFailure()) return;
   }
-  share = static_cast<double>(answered) / asked;
-}
-
-double answeredShare(const Points& points, std::mt19937& rng) {
-  double share = 0.0;
-  expectNearestOrNone(points, rng, share);
-  return share;
+  return asked > 0 ? static_cast<double>(answered) / asked : 0.0;
 }
 
 TEST(DelaunayWalk, ReturnsTheOneNearestPointOnRandomPoints) {
