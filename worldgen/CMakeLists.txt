@@ -2,7 +2,10 @@ add_library(mineloop_worldgen
   terrain.cpp
   plan.cpp
   plan_ops.cpp      # CGAL polygon set operations (Epeck)
-  gvd.cpp           # CGAL segment Delaunay graph
+  gvd.cpp           # CGAL segment Delaunay graph: the GVD as a graph
+  gvd_graph.cpp
+  topology.cpp      # the corridor graph from the GVD
+  corridors.cpp
   mesh.cpp          # CGAL constrained Delaunay triangulation
   mesh_check.cpp    # CGAL Polygon_mesh_processing
   mine.cpp

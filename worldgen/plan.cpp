@@ -395,23 +395,11 @@ struct PillarDraft {
   Polygon2 polygon;  ///< coarse, after variation and spalling
 };
 
-}  // namespace
-
-Plan generatePlan(const MineSettings& settings_in, const StressLayout& stress, std::uint64_t seed) {
-  const MineSettings s = applyUniform(settings_in);
-  validateNominal(s);
-
-  Plan plan;
-  plan.settings = s;
-  const double angle = s.crosscut_angle_deg * kDeg;
-  // cot(90 deg) is 6e-17 in floating point: keep a right-angled grid exactly axis-aligned.
-  const double cot = s.crosscut_angle_deg == 90.0 ? 0.0 : std::cos(angle) / std::sin(angle);
-  plan.shear << 1.0, cot, 0.0, 1.0;
-  const double gap_x = crosscutGap(s);
-  const double width = s.cols * s.pillar_width + (s.cols + 1) * gap_x;      // grid frame [m]
-  const double height = s.rows * s.pillar_length + (s.rows + 1) * s.entry_width;
-
-  // --- pillars: size, position and rotation variation, spalled corners ---------------------
+/// The pillars before the stress solids: size, position and rotation variation and spalled
+/// corners, one fork of the stream "worldgen.pillars" per cell.
+std::vector<PillarDraft> drawPillars(const Plan& plan, const StressLayout& stress,
+                                     std::uint64_t seed) {
+  const MineSettings& s = plan.settings;
   Rng pillar_rng(seed, "worldgen.pillars");
   std::vector<PillarDraft> drafts;
   for (int i = 0; i < s.rows; ++i) {
@@ -435,149 +423,155 @@ Plan generatePlan(const MineSettings& settings_in, const StressLayout& stress, s
       drafts.push_back({i, j, chamferCorners(poly, r, spall)});
     }
   }
+  return drafts;
+}
 
-  Polygon2 container;
-  for (const Vec2& c : {Vec2(0, 0), Vec2(width, 0), Vec2(width, height), Vec2(0, height)}) {
-    container.push_back(plan.shear * c);
-  }
-
-  // --- impossible geometry: pillars into the boundary, into each other ---------------------
-  for (const PillarDraft& d : drafts) {
-    for (const Vec2& p : d.polygon) {
-      if (!contains(container, p)) {
-        throw InputError("pillar " + cellName(d.row, d.col) +
-                         " overlaps the boundary rib (mine.variation.* too large for "
-                         "mine.entry_width = " + fmt(s.entry_width) + " m)");
-      }
-    }
-    const double to_rib = outlineDistance(d.polygon, container);
-    if (to_rib < s.min_passage) {
-      throw InputError("pillar " + cellName(d.row, d.col) + " leaves only " + fmt(to_rib) +
-                       " m to the boundary rib; the vehicle needs " + fmt(s.min_passage) +
-                       " m (raise mine.entry_width or lower mine.variation.*)");
+/// Refuses a pillar that reaches into the boundary rib or leaves the vehicle no passage to it.
+void checkAgainstRib(const PillarDraft& d, const Polygon2& container, const MineSettings& s) {
+  for (const Vec2& p : d.polygon) {
+    if (!contains(container, p)) {
+      throw InputError("pillar " + cellName(d.row, d.col) +
+                       " overlaps the boundary rib (mine.variation.* too large for "
+                       "mine.entry_width = " + fmt(s.entry_width) + " m)");
     }
   }
-  for (std::size_t a = 0; a < drafts.size(); ++a) {
-    for (std::size_t b = a + 1; b < drafts.size(); ++b) {
-      const PillarDraft &pa = drafts[a], &pb = drafts[b];
-      if (std::abs(pa.row - pb.row) > 1 || std::abs(pa.col - pb.col) > 1) continue;
-      if (interiorsOverlap(pa.polygon, pb.polygon)) {
-        throw InputError("pillars " + cellName(pa.row, pa.col) + " and " +
-                         cellName(pb.row, pb.col) +
-                         " overlap (raise mine.entry_width or lower mine.variation.*)");
-      }
-      // Every passage between two pillars must let the vehicle through, even where a roof
-      // fall or a merge later closes it: the stub beside a fall is still driven into.
-      const bool merged_pair = pa.row == pb.row && std::abs(pa.col - pb.col) == 1 &&
-                               hasCell(stress.merged, pa.row, std::min(pa.col, pb.col));
-      const double gap = outlineDistance(pa.polygon, pb.polygon);
-      const double need = s.min_passage + 2.0 * s.roughness.amplitude;
-      if (!merged_pair && gap < need) {
-        throw InputError("pillars " + cellName(pa.row, pa.col) + " and " +
-                         cellName(pb.row, pb.col) + " leave a passage of " + fmt(gap) +
-                         " m; the vehicle needs " + fmt(s.min_passage) +
-                         " m plus twice mine.roughness.amplitude (raise mine.entry_width or "
-                         "lower mine.variation.*)");
-      }
-    }
+  const double to_rib = outlineDistance(d.polygon, container);
+  if (to_rib < s.min_passage) {
+    throw InputError("pillar " + cellName(d.row, d.col) + " leaves only " + fmt(to_rib) +
+                     " m to the boundary rib; the vehicle needs " + fmt(s.min_passage) +
+                     " m (raise mine.entry_width or lower mine.variation.*)");
   }
+}
 
-  // --- stress solids: merge bridges and roof falls -----------------------------------------
-  // Every solid carries the label of the obstacle it is for the GVD: merged pillars share one,
-  // each roof fall has its own, the container (boundary) is 0.
-  std::vector<Polygon2> solids;
-  std::vector<int> solid_labels;
+/// Refuses two neighbouring pillars that overlap or leave a passage the vehicle cannot take.
+/// Every passage must let it through, even where a roof fall or a merge later closes it: the
+/// stub beside a fall is still driven into.
+void checkPair(const PillarDraft& pa, const PillarDraft& pb, const MineSettings& s,
+               const StressLayout& stress) {
+  if (std::abs(pa.row - pb.row) > 1 || std::abs(pa.col - pb.col) > 1) return;
+  if (interiorsOverlap(pa.polygon, pb.polygon)) {
+    throw InputError("pillars " + cellName(pa.row, pa.col) + " and " + cellName(pb.row, pb.col) +
+                     " overlap (raise mine.entry_width or lower mine.variation.*)");
+  }
+  const bool merged_pair = pa.row == pb.row && std::abs(pa.col - pb.col) == 1 &&
+                           hasCell(stress.merged, pa.row, std::min(pa.col, pb.col));
+  const double gap = outlineDistance(pa.polygon, pb.polygon);
+  const double need = s.min_passage + 2.0 * s.roughness.amplitude;
+  if (!merged_pair && gap < need) {
+    throw InputError("pillars " + cellName(pa.row, pa.col) + " and " + cellName(pb.row, pb.col) +
+                     " leave a passage of " + fmt(gap) + " m; the vehicle needs " +
+                     fmt(s.min_passage) +
+                     " m plus twice mine.roughness.amplitude (raise mine.entry_width or "
+                     "lower mine.variation.*)");
+  }
+}
+
+/// The solids cut from the container, each with its label for the GVD: merged pillars share
+/// one, each roof fall has its own, the container (boundary) is 0.
+struct Solids {
+  std::vector<Polygon2> polygons;
+  std::vector<int> labels;
+};
+
+/// The GVD label of each pillar's cell: its draft's number from 1, merged pairs sharing the
+/// left one's.
+std::map<std::pair<int, int>, int> cellLabels(const std::vector<PillarDraft>& drafts,
+                                              const StressLayout& stress) {
   std::map<std::pair<int, int>, int> cell_label;
   for (std::size_t k = 0; k < drafts.size(); ++k) {
     cell_label[{drafts[k].row, drafts[k].col}] = static_cast<int>(k) + 1;
   }
   for (auto [i, j] : stress.merged) {
     const auto a = cell_label.find({i, j}), b = cell_label.find({i, j + 1});
-    if (a == cell_label.end() || b == cell_label.end()) continue;  // refused below
+    if (a == cell_label.end() || b == cell_label.end()) continue;  // refused by addBridges
     const int from = b->second, to = a->second;
     for (auto& [cell, label] : cell_label) {
       if (label == from) label = to;
     }
   }
-  for (const PillarDraft& d : drafts) {
-    solids.push_back(d.polygon);
-    solid_labels.push_back(cell_label.at({d.row, d.col}));
-  }
-  auto draftAt = [&](int i, int j) -> const PillarDraft* {
-    for (const PillarDraft& d : drafts) {
-      if (d.row == i && d.col == j) return &d;
-    }
-    return nullptr;
+  return cell_label;
+}
+
+/// The bridges of the merged pairs. Each spans the corridor between the facing sides, inset
+/// from the ends so the merged block keeps the spalled outline.
+void addBridges(const Plan& plan, const std::vector<PillarDraft>& drafts,
+                const StressLayout& stress, const std::map<std::pair<int, int>, int>& cell_label,
+                Solids& solids) {
+  const MineSettings& s = plan.settings;
+  auto drafted = [&](int i, int j) {
+    return std::any_of(drafts.begin(), drafts.end(),
+                       [&](const PillarDraft& d) { return d.row == i && d.col == j; });
   };
   for (auto [i, j] : stress.merged) {
-    const PillarDraft *a = draftAt(i, j), *b = draftAt(i, j + 1);
-    if (a == nullptr || b == nullptr) {
+    if (!drafted(i, j) || !drafted(i, j + 1)) {
       throw InputError("merged pillars " + cellName(i, j) + "+" + cellName(i, j + 1) +
                        " name a missing or off-grid pillar");
     }
-    // The bridge spans the corridor between the facing sides, inset from the ends so the
-    // merged block keeps the spalled outline.
     Polygon2 bridge;
     const double y0 = cellY(s, i) - 0.4 * s.pillar_length, y1 = cellY(s, i) + 0.4 * s.pillar_length;
     for (const Vec2& c : {Vec2(cellX(s, j), y0), Vec2(cellX(s, j + 1), y0),
                           Vec2(cellX(s, j + 1), y1), Vec2(cellX(s, j), y1)}) {
       bridge.push_back(plan.shear * c);
     }
-    solids.push_back(bridge);
-    solid_labels.push_back(cell_label.at({i, j}));
+    solids.polygons.push_back(bridge);
+    solids.labels.push_back(cell_label.at({i, j}));
   }
-  for (const CorridorSegment& seg : stress.falls) {
-    const double half = 0.5 * s.stress.fall_length;
-    RoofFall fall;
-    fall.segment = seg;
-    std::vector<Vec2> grid_poly;
-    if (seg.axis == CorridorSegment::Axis::kAlongY) {
-      if (seg.row < 0 || seg.row >= s.rows || seg.col < -1 || seg.col >= s.cols) {
-        throw InputError("roof fall names an off-grid corridor segment");
-      }
-      const double x0 = seg.col >= 0 ? cellX(s, seg.col) : -5.0;
-      const double x1 = seg.col + 1 < s.cols ? cellX(s, seg.col + 1) : width + 5.0;
-      const double yc = cellY(s, seg.row);
-      grid_poly = {{x0, yc - half}, {x1, yc - half}, {x1, yc + half}, {x0, yc + half}};
-      const double xm = (seg.col >= 0 ? cellX(s, seg.col) + 0.5 * s.pillar_width : 0.0) + 0.5 * gap_x;
-      fall.faces = {plan.shear * Vec2(xm, yc - half), plan.shear * Vec2(xm, yc + half)};
-      fall.face_dirs = {(plan.shear * Vec2(0, -1)).normalized(), (plan.shear * Vec2(0, 1)).normalized()};
-    } else {
-      if (seg.row < -1 || seg.row >= s.rows || seg.col < 0 || seg.col >= s.cols) {
-        throw InputError("roof fall names an off-grid corridor segment");
-      }
-      const double y0 = seg.row >= 0 ? cellY(s, seg.row) : -5.0;
-      const double y1 = seg.row + 1 < s.rows ? cellY(s, seg.row + 1) : height + 5.0;
-      const double xc = cellX(s, seg.col);
-      grid_poly = {{xc - half, y0}, {xc + half, y0}, {xc + half, y1}, {xc - half, y1}};
-      const double ym =
-          (seg.row >= 0 ? cellY(s, seg.row) + 0.5 * s.pillar_length : 0.0) + 0.5 * s.entry_width;
-      fall.faces = {plan.shear * Vec2(xc - half, ym), plan.shear * Vec2(xc + half, ym)};
-      fall.face_dirs = {(plan.shear * Vec2(-1, 0)).normalized(), (plan.shear * Vec2(1, 0)).normalized()};
-    }
-    for (const Vec2& p : grid_poly) fall.footprint.push_back(plan.shear * p);
-    solids.push_back(fall.footprint);
-    solid_labels.push_back(100000 + static_cast<int>(plan.falls.size()));
-    plan.falls.push_back(std::move(fall));
-  }
+}
 
-  // --- free space by polygon set operations: the obstacles are its rings --------------------
-  const std::vector<FreeComponent> components = subtractSolids(container, solids);
-  if (components.size() != 1) {
-    throw InputError("the mine is not connected: the free space falls into " +
-                     std::to_string(components.size()) +
-                     " pieces (too many mine.stress.roof_fall or merged pillars)");
+/// A roof fall across one corridor segment: its footprint, over the corridor's whole width
+/// (and 5 m past the boundary rib), and its two faces with their outward directions.
+RoofFall roofFall(const Plan& plan, const CorridorSegment& seg, double width, double height) {
+  const MineSettings& s = plan.settings;
+  const double half = 0.5 * s.stress.fall_length;
+  RoofFall fall;
+  fall.segment = seg;
+  std::vector<Vec2> grid_poly;
+  if (seg.axis == CorridorSegment::Axis::kAlongY) {
+    if (seg.row < 0 || seg.row >= s.rows || seg.col < -1 || seg.col >= s.cols) {
+      throw InputError("roof fall names an off-grid corridor segment");
+    }
+    const double x0 = seg.col >= 0 ? cellX(s, seg.col) : -5.0;
+    const double x1 = seg.col + 1 < s.cols ? cellX(s, seg.col + 1) : width + 5.0;
+    const double yc = cellY(s, seg.row);
+    grid_poly = {{x0, yc - half}, {x1, yc - half}, {x1, yc + half}, {x0, yc + half}};
+    const double xm =
+        (seg.col >= 0 ? cellX(s, seg.col) + 0.5 * s.pillar_width : 0.0) + 0.5 * crosscutGap(s);
+    fall.faces = {plan.shear * Vec2(xm, yc - half), plan.shear * Vec2(xm, yc + half)};
+    fall.face_dirs = {(plan.shear * Vec2(0, -1)).normalized(),
+                      (plan.shear * Vec2(0, 1)).normalized()};
+  } else {
+    if (seg.row < -1 || seg.row >= s.rows || seg.col < 0 || seg.col >= s.cols) {
+      throw InputError("roof fall names an off-grid corridor segment");
+    }
+    const double y0 = seg.row >= 0 ? cellY(s, seg.row) : -5.0;
+    const double y1 = seg.row + 1 < s.rows ? cellY(s, seg.row + 1) : height + 5.0;
+    const double xc = cellX(s, seg.col);
+    grid_poly = {{xc - half, y0}, {xc + half, y0}, {xc + half, y1}, {xc - half, y1}};
+    const double ym =
+        (seg.row >= 0 ? cellY(s, seg.row) + 0.5 * s.pillar_length : 0.0) + 0.5 * s.entry_width;
+    fall.faces = {plan.shear * Vec2(xc - half, ym), plan.shear * Vec2(xc + half, ym)};
+    fall.face_dirs = {(plan.shear * Vec2(-1, 0)).normalized(),
+                      (plan.shear * Vec2(1, 0)).normalized()};
   }
-  const FreeComponent& free = components.front();
+  for (const Vec2& p : grid_poly) fall.footprint.push_back(plan.shear * p);
+  return fall;
+}
+
+/// The obstacles of the free space: the boundary rib and the holes, each hole named by the
+/// cells of the pillars inside it (a pillar joined to the rib by a fall is the rib's), sorted
+/// by its first cell and given its kind.
+void placeObstacles(Plan& plan, const FreeComponent& free, const Solids& solids,
+                    const Polygon2& container, const std::vector<PillarDraft>& drafts,
+                    const StressLayout& stress) {
   plan.boundary.id = 0;
   plan.boundary.kind = ObstacleKind::kBoundary;
   plan.boundary.outline = free.outer;
-  plan.boundary.edge_labels = labelEdges(free.outer, solids, solid_labels, container);
+  plan.boundary.edge_labels = labelEdges(free.outer, solids.polygons, solids.labels, container);
   std::vector<Obstacle> holes;
   for (const Polygon2& h : free.holes) {
     Obstacle o;
     o.outline = h;
-    o.edge_labels = labelEdges(h, solids, solid_labels, container);
+    o.edge_labels = labelEdges(h, solids.polygons, solids.labels, container);
     holes.push_back(std::move(o));
   }
   for (const PillarDraft& d : drafts) {
@@ -586,15 +580,9 @@ Plan generatePlan(const MineSettings& settings_in, const StressLayout& stress, s
     Vec2 center = Vec2::Zero();
     for (const Vec2& p : d.polygon) center += p;
     center /= static_cast<double>(d.polygon.size());
-    bool placed = false;
-    for (Obstacle& o : holes) {
-      if (contains(o.outline, center)) {
-        o.cells.emplace_back(d.row, d.col);
-        placed = true;
-        break;
-      }
-    }
-    if (!placed) plan.boundary.cells.emplace_back(d.row, d.col);  // joined to the rib by a fall
+    const auto hole = std::find_if(holes.begin(), holes.end(),
+                                   [&](const Obstacle& o) { return contains(o.outline, center); });
+    (hole != holes.end() ? hole->cells : plan.boundary.cells).emplace_back(d.row, d.col);
   }
   std::erase_if(holes, [](const Obstacle& o) { return o.cells.empty(); });
   std::sort(holes.begin(), holes.end(),
@@ -611,7 +599,53 @@ Plan generatePlan(const MineSettings& settings_in, const StressLayout& stress, s
     }
   }
   plan.pillars = std::move(holes);
+}
 
+}  // namespace
+
+Plan generatePlan(const MineSettings& settings_in, const StressLayout& stress, std::uint64_t seed) {
+  const MineSettings s = applyUniform(settings_in);
+  validateNominal(s);
+  Plan plan;
+  plan.settings = s;
+  const double angle = s.crosscut_angle_deg * kDeg;
+  // cot(90 deg) is 6e-17 in floating point: keep a right-angled grid exactly axis-aligned.
+  const double cot = s.crosscut_angle_deg == 90.0 ? 0.0 : std::cos(angle) / std::sin(angle);
+  plan.shear << 1.0, cot, 0.0, 1.0;
+  const double width = s.cols * s.pillar_width + (s.cols + 1) * crosscutGap(s);  // grid frame [m]
+  const double height = s.rows * s.pillar_length + (s.rows + 1) * s.entry_width;
+  Polygon2 container;
+  for (const Vec2& c : {Vec2(0, 0), Vec2(width, 0), Vec2(width, height), Vec2(0, height)}) {
+    container.push_back(plan.shear * c);
+  }
+
+  const std::vector<PillarDraft> drafts = drawPillars(plan, stress, seed);
+  for (const PillarDraft& d : drafts) checkAgainstRib(d, container, s);
+  for (std::size_t a = 0; a < drafts.size(); ++a) {
+    for (std::size_t b = a + 1; b < drafts.size(); ++b) checkPair(drafts[a], drafts[b], s, stress);
+  }
+
+  // Stress solids (merge bridges, roof falls) cut with the pillars from the container: the
+  // free space's rings are the obstacles.
+  const std::map<std::pair<int, int>, int> cell_label = cellLabels(drafts, stress);
+  Solids solids;
+  for (const PillarDraft& d : drafts) {
+    solids.polygons.push_back(d.polygon);
+    solids.labels.push_back(cell_label.at({d.row, d.col}));
+  }
+  addBridges(plan, drafts, stress, cell_label, solids);
+  for (const CorridorSegment& seg : stress.falls) {
+    plan.falls.push_back(roofFall(plan, seg, width, height));
+    solids.polygons.push_back(plan.falls.back().footprint);
+    solids.labels.push_back(100000 + static_cast<int>(plan.falls.size()) - 1);
+  }
+  const std::vector<FreeComponent> components = subtractSolids(container, solids.polygons);
+  if (components.size() != 1) {
+    throw InputError("the mine is not connected: the free space falls into " +
+                     std::to_string(components.size()) +
+                     " pieces (too many mine.stress.roof_fall or merged pillars)");
+  }
+  placeObstacles(plan, components.front(), solids, container, drafts, stress);
   finishPlan(plan, s, seed);
   return plan;
 }
