@@ -1,7 +1,9 @@
 // The GVD of a plan's obstacles from CGAL's segment Delaunay graph of every rib segment: the
 // Voronoi vertices (recomputed in closed form where CGAL's inexact construction is off), the
-// Voronoi edges between different obstacles, sampled along their parabolic arcs, in free space
-// only. What the corridor graph is read from (topology.cpp).
+// Voronoi edges between sites of different labels (and between parts of one rib far apart
+// along it, GvdSettings::same_rib_ratio), sampled along their parabolic arcs, in free space
+// only, without the branches into contacts between solids. What the corridor graph is read
+// from (topology.cpp).
 #include "worldgen/gvd_graph.hpp"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -319,7 +321,7 @@ Vec2 RibSdg::vertexOf(SDG::Face_handle f) {
   Vec2 x(c.x(), c.y());
   const double scale = 1.0 + 2.0 * half_extent_;  // tolerances relative to the mine's size
   const bool in_box = x.allFinite() && (x - mid_).cwiseAbs().maxCoeff() <= half_extent_;
-  if (in_box && residual(x, sites) <= 1e-6 * scale) return x;
+  if (in_box && !(residual(x, sites) > 1e-6 * scale)) return x;  // NaN: kept, as CGAL built it
   auto empty = [&](const Vec2& p, double radius) {
     const SDG::Vertex_handle v = sdg_.nearest_neighbor(K::Point_2(p.x(), p.y()));
     return plainSite(v).distance(p) >= radius;

@@ -51,7 +51,7 @@ class UnionFind {
 /// The raw GVD graph: Voronoi vertices (finite SDG faces) joined by kept Voronoi edges.
 struct RawGraph {
   std::vector<Vec2> position;     ///< [m]
-  std::vector<double> clearance;  ///< distance to the nearest site [m]
+  std::vector<double> clearance;  ///< distance to the vertex's sites [m]; 0 with no position
   std::vector<std::vector<int>> adjacency;
   std::vector<std::pair<int, int>> edges;
   /// Interior points of curved edges (parabolic arcs between a corner and a rib segment),

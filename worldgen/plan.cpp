@@ -444,8 +444,8 @@ void checkAgainstRib(const PillarDraft& d, const Polygon2& container, const Mine
 }
 
 /// Refuses two neighbouring pillars that overlap or leave a passage the vehicle cannot take.
-/// Every passage must let it through, even where a roof fall or a merge later closes it: the
-/// stub beside a fall is still driven into.
+/// Every passage but a merged pair's must let it through, even where a roof fall later closes
+/// it: the stub beside a fall is still driven into.
 void checkPair(const PillarDraft& pa, const PillarDraft& pb, const MineSettings& s,
                const StressLayout& stress) {
   if (std::abs(pa.row - pb.row) > 1 || std::abs(pa.col - pb.col) > 1) return;
@@ -694,144 +694,183 @@ void roughenRibs(Plan& plan, const MineSettings& s, std::uint64_t seed) {
 
 }
 
-/// Props and cribs along the ribs, rubble on the floor, debris in front of each roof fall
-/// (stream "worldgen.clutter"); returns the floor mounds they make.
-std::vector<Mound> placeClutter(Plan& plan, const MineSettings& s, std::uint64_t seed) {
-  std::vector<const Obstacle*> obstacles{&plan.boundary};
-  for (const Obstacle& o : plan.pillars) obstacles.push_back(&o);
-  std::vector<Box> boxes;
-  for (const Obstacle* o : obstacles) boxes.push_back(boxOf(o->outline));
-  auto clearance = [&](const Vec2& p, int skip_id, double limit) {
+/// The free space of a plan as clutter sees it: the clearance to the ribs, whether a point is
+/// free, and the ribs laid end to end for drawing a point along them uniformly by length.
+class RibSpace {
+ public:
+  explicit RibSpace(const Plan& plan) {
+    obstacles_.push_back(&plan.boundary);
+    for (const Obstacle& o : plan.pillars) obstacles_.push_back(&o);
+    for (const Obstacle* o : obstacles_) {
+      boxes_.push_back(boxOf(o->outline));
+      double len = 0.0;
+      for (std::size_t k = 0; k < o->outline.size(); ++k) {
+        len += (o->outline[(k + 1) % o->outline.size()] - o->outline[k]).norm();
+      }
+      perimeters_.push_back(len);
+      total_rib_ += len;
+    }
+  }
+
+  double totalRib() const { return total_rib_; }  ///< [m]
+
+  /// Distance from p to the nearest rib other than obstacle `skip_id`, at most `limit` [m].
+  double clearance(const Vec2& p, int skip_id, double limit) const {
     double best = limit;
-    for (std::size_t k = 0; k < obstacles.size(); ++k) {
-      if (obstacles[k]->id == skip_id) continue;
-      if (k != 0 && !boxes[k].near(p, best)) continue;
-      best = std::min(best, distanceToOutline(p, obstacles[k]->outline));
+    for (std::size_t k = 0; k < obstacles_.size(); ++k) {
+      if (obstacles_[k]->id == skip_id) continue;
+      if (k != 0 && !boxes_[k].near(p, best)) continue;
+      best = std::min(best, distanceToOutline(p, obstacles_[k]->outline));
     }
     return best;
-  };
-  auto inFree = [&](const Vec2& p) {
-    if (!contains(plan.boundary.outline, p)) return false;
-    for (std::size_t k = 1; k < obstacles.size(); ++k) {
-      if (boxes[k].near(p, 0.0) && contains(obstacles[k]->outline, p)) return false;
+  }
+
+  bool inFree(const Vec2& p) const {
+    if (!contains(obstacles_[0]->outline, p)) return false;
+    for (std::size_t k = 1; k < obstacles_.size(); ++k) {
+      if (boxes_[k].near(p, 0.0) && contains(obstacles_[k]->outline, p)) return false;
     }
     return true;
-  };
-
-  std::vector<double> perimeters;
-  double total_rib = 0.0;
-  for (const Obstacle* o : obstacles) {
-    double len = 0.0;
-    for (std::size_t k = 0; k < o->outline.size(); ++k) {
-      len += (o->outline[(k + 1) % o->outline.size()] - o->outline[k]).norm();
-    }
-    perimeters.push_back(len);
-    total_rib += len;
   }
 
-  Rng clutter_rng(seed, "worldgen.clutter");
-  auto placeAlongRib = [&](ClutterKind kind, int count, Rng rng) {
-    int placed = 0;
-    for (int attempt = 0; attempt < 8 * count && placed < count; ++attempt) {
-      // Pick a rib point uniformly by length.
-      double u = rng.uniform(0.0, total_rib);
-      std::size_t k = 0;
-      while (k + 1 < obstacles.size() && u > perimeters[k]) u -= perimeters[k++];
-      const Polygon2& ring = obstacles[k]->outline;
-      std::size_t e = 0;
-      Vec2 a, b;
-      for (;; e = (e + 1) % ring.size()) {
-        a = ring[e];
-        b = ring[(e + 1) % ring.size()];
-        const double len = (b - a).norm();
-        if (u <= len || e + 1 == ring.size()) break;
-        u -= len;
-      }
-      const Vec2 dir = (b - a).normalized();
-      // Free space is left of the boundary's ring and right of a pillar's.
-      const Vec2 into_free = k == 0 ? Vec2(-dir.y(), dir.x()) : Vec2(dir.y(), -dir.x());
-      const Vec2 rib_point = a + dir * std::min(u, (b - a).norm());
-      ClutterItem item;
-      item.kind = kind;
-      Polygon2 shape;
-      if (kind == ClutterKind::kProp) {
-        item.radius = rng.uniform(0.09, 0.15);
-        for (int v = 0; v < 8; ++v) {
-          const double t = v * std::numbers::pi / 4.0;
-          shape.emplace_back(item.radius * std::cos(t), item.radius * std::sin(t));
-        }
-      } else {
-        const double half = 0.5 * rng.uniform(1.0, 1.6);
-        item.radius = half * std::sqrt(2.0);
-        shape = {{-half, -half}, {half, -half}, {half, half}, {-half, half}};
-      }
-      item.center = rib_point + into_free * (s.clutter.rib_offset + item.radius);
-      const double host_gap = clearance(item.center, -1, 1e9);
-      const double other_gap = clearance(item.center, obstacles[k]->id, 1e9);
-      if (!inFree(item.center) || host_gap < item.radius + 0.05 ||
-          other_gap < item.radius + s.min_passage) {
-        continue;
-      }
-      bool crowded = false;
-      for (const ClutterItem& c : plan.clutter) {
-        crowded |= (c.center - item.center).norm() < c.radius + item.radius + s.min_passage;
-      }
-      if (crowded) continue;
-      Eigen::Matrix2d frame;
-      frame << dir.x(), into_free.x(), dir.y(), into_free.y();
-      for (const Vec2& v : shape) item.footprint.push_back(item.center + frame * v);
-      if (signedArea(item.footprint) < 0.0) std::reverse(item.footprint.begin(), item.footprint.end());
-      plan.clutter.push_back(std::move(item));
-      ++placed;
-    }
+  /// A point on the ribs at arc length u [m] along them all.
+  struct RibPoint {
+    const Obstacle* obstacle;
+    Vec2 point;      ///< [m]
+    Vec2 dir;        ///< along the rib's ring
+    Vec2 into_free;  ///< unit normal into the free space
   };
-  placeAlongRib(ClutterKind::kProp,
-                static_cast<int>(std::lround(s.clutter.props_per_100m * total_rib / 100.0)),
+  RibPoint ribPoint(double u) const {
+    std::size_t k = 0;
+    while (k + 1 < obstacles_.size() && u > perimeters_[k]) u -= perimeters_[k++];
+    const Polygon2& ring = obstacles_[k]->outline;
+    Vec2 a, b;
+    for (std::size_t e = 0;; e = (e + 1) % ring.size()) {
+      a = ring[e];
+      b = ring[(e + 1) % ring.size()];
+      const double len = (b - a).norm();
+      if (u <= len || e + 1 == ring.size()) break;
+      u -= len;
+    }
+    const Vec2 dir = (b - a).normalized();
+    // Free space is left of the boundary's ring and right of a pillar's.
+    const Vec2 into_free = k == 0 ? Vec2(-dir.y(), dir.x()) : Vec2(dir.y(), -dir.x());
+    return {obstacles_[k], a + dir * std::min(u, (b - a).norm()), dir, into_free};
+  }
+
+ private:
+  std::vector<const Obstacle*> obstacles_;  // the boundary first
+  std::vector<Box> boxes_;
+  std::vector<double> perimeters_;  // [m]
+  double total_rib_ = 0.0;          // [m]
+};
+
+/// A prop (an octagon of radius 9-15 cm) or a crib (a square of side 1-1.6 m), in its own
+/// frame; sets the item's kind and radius.
+Polygon2 clutterShape(ClutterKind kind, Rng& rng, ClutterItem& item) {
+  item.kind = kind;
+  if (kind == ClutterKind::kProp) {
+    item.radius = rng.uniform(0.09, 0.15);
+    Polygon2 shape;
+    for (int v = 0; v < 8; ++v) {
+      const double t = v * std::numbers::pi / 4.0;
+      shape.emplace_back(item.radius * std::cos(t), item.radius * std::sin(t));
+    }
+    return shape;
+  }
+  const double half = 0.5 * rng.uniform(1.0, 1.6);
+  item.radius = half * std::sqrt(2.0);
+  return {{-half, -half}, {half, -half}, {half, half}, {-half, half}};
+}
+
+/// Up to `count` items of one kind against the ribs, at points drawn uniformly by rib length
+/// (8 attempts per item): each clear of its own rib, of every other rib by a passage, and of
+/// the items already placed by a passage.
+void placeAlongRib(Plan& plan, const RibSpace& space, const MineSettings& s, ClutterKind kind,
+                   int count, Rng rng) {
+  int placed = 0;
+  for (int attempt = 0; attempt < 8 * count && placed < count; ++attempt) {
+    const RibSpace::RibPoint at = space.ribPoint(rng.uniform(0.0, space.totalRib()));
+    ClutterItem item;
+    const Polygon2 shape = clutterShape(kind, rng, item);
+    item.center = at.point + at.into_free * (s.clutter.rib_offset + item.radius);
+    const double host_gap = space.clearance(item.center, -1, 1e9);
+    const double other_gap = space.clearance(item.center, at.obstacle->id, 1e9);
+    if (!space.inFree(item.center) || host_gap < item.radius + 0.05 ||
+        other_gap < item.radius + s.min_passage) {
+      continue;
+    }
+    bool crowded = false;
+    for (const ClutterItem& c : plan.clutter) {
+      crowded |= (c.center - item.center).norm() < c.radius + item.radius + s.min_passage;
+    }
+    if (crowded) continue;
+    Eigen::Matrix2d frame;
+    frame << at.dir.x(), at.into_free.x(), at.dir.y(), at.into_free.y();
+    for (const Vec2& v : shape) item.footprint.push_back(item.center + frame * v);
+    if (signedArea(item.footprint) < 0.0) std::reverse(item.footprint.begin(), item.footprint.end());
+    plan.clutter.push_back(std::move(item));
+    ++placed;
+  }
+}
+
+/// Rubble piles on the floor, as many per 100 m of corridor (free area / entry width) as asked,
+/// at points drawn uniformly in the mine's box (50 attempts per pile).
+void placeRubble(Plan& plan, const RibSpace& space, const MineSettings& s, Rng rng,
+                 std::vector<Mound>& mounds) {
+  double free_area = signedArea(plan.boundary.outline);
+  for (const Obstacle& o : plan.pillars) free_area -= signedArea(o.outline);
+  const double corridor_length = free_area / s.entry_width;
+  const int count = static_cast<int>(std::lround(s.clutter.rubble_per_100m * corridor_length / 100.0));
+  const Box box = boxOf(plan.boundary.outline);
+  int placed = 0;
+  for (int attempt = 0; attempt < 50 * count && placed < count; ++attempt) {
+    const Vec2 p(rng.uniform(box.lo.x(), box.hi.x()), rng.uniform(box.lo.y(), box.hi.y()));
+    const double radius = rng.uniform(0.5, 1.4);
+    const double mound_height = rng.uniform(0.12, 0.4);
+    if (!space.inFree(p) || space.clearance(p, -1, 1e9) < 0.3) continue;
+    mounds.push_back({p, radius, mound_height});
+    plan.clutter.push_back({ClutterKind::kRubble, p, {}, radius, mound_height});
+    ++placed;
+  }
+}
+
+/// One to three pieces of debris in front of each face of each roof fall.
+void placeFallDebris(Plan& plan, const RibSpace& space, const MineSettings& s, Rng rng,
+                     std::vector<Mound>& mounds) {
+  for (const RoofFall& fall : plan.falls) {
+    for (std::size_t f = 0; f < fall.faces.size(); ++f) {
+      const Vec2 dir = fall.face_dirs[f];
+      const Vec2 lateral(-dir.y(), dir.x());
+      const int pieces = 1 + static_cast<int>(rng.below(3));
+      for (int k = 0; k < pieces; ++k) {
+        const Vec2 p = fall.faces[f] + dir * rng.uniform(0.3, 1.8) +
+                       lateral * rng.uniform(-0.3, 0.3) * s.entry_width;
+        const double radius = rng.uniform(0.6, 1.3);
+        const double mound_height = rng.uniform(0.2, 0.5);
+        if (!space.inFree(p)) continue;
+        mounds.push_back({p, radius, mound_height});
+        plan.clutter.push_back({ClutterKind::kFallDebris, p, {}, radius, mound_height});
+      }
+    }
+  }
+}
+
+/// Props and cribs along the ribs, rubble on the floor, debris in front of each roof fall
+/// (stream "worldgen.clutter", one fork each); returns the floor mounds they make.
+std::vector<Mound> placeClutter(Plan& plan, const MineSettings& s, std::uint64_t seed) {
+  const RibSpace space(plan);
+  const Rng clutter_rng(seed, "worldgen.clutter");
+  const double rib = space.totalRib();
+  placeAlongRib(plan, space, s, ClutterKind::kProp,
+                static_cast<int>(std::lround(s.clutter.props_per_100m * rib / 100.0)),
                 clutter_rng.fork(0));
-  placeAlongRib(ClutterKind::kCrib,
-                static_cast<int>(std::lround(s.clutter.cribs_per_100m * total_rib / 100.0)),
+  placeAlongRib(plan, space, s, ClutterKind::kCrib,
+                static_cast<int>(std::lround(s.clutter.cribs_per_100m * rib / 100.0)),
                 clutter_rng.fork(1));
-
-  // Rubble piles on the floor, and debris in front of each roof fall.
   std::vector<Mound> mounds;
-  {
-    Rng rng = clutter_rng.fork(2);
-    double free_area = signedArea(plan.boundary.outline);
-    for (const Obstacle& o : plan.pillars) free_area -= signedArea(o.outline);
-    const double corridor_length = free_area / s.entry_width;
-    const int count = static_cast<int>(std::lround(s.clutter.rubble_per_100m * corridor_length / 100.0));
-    const Box box = boxOf(plan.boundary.outline);
-    int placed = 0;
-    for (int attempt = 0; attempt < 50 * count && placed < count; ++attempt) {
-      const Vec2 p(rng.uniform(box.lo.x(), box.hi.x()), rng.uniform(box.lo.y(), box.hi.y()));
-      const double radius = rng.uniform(0.5, 1.4);
-      const double mound_height = rng.uniform(0.12, 0.4);
-      if (!inFree(p) || clearance(p, -1, 1e9) < 0.3) continue;
-      mounds.push_back({p, radius, mound_height});
-      plan.clutter.push_back({ClutterKind::kRubble, p, {}, radius, mound_height});
-      ++placed;
-    }
-  }
-  {
-    Rng rng = clutter_rng.fork(3);
-    for (const RoofFall& fall : plan.falls) {
-      for (std::size_t f = 0; f < fall.faces.size(); ++f) {
-        const Vec2 dir = fall.face_dirs[f];
-        const Vec2 lateral(-dir.y(), dir.x());
-        const int pieces = 1 + static_cast<int>(rng.below(3));
-        for (int k = 0; k < pieces; ++k) {
-          const Vec2 p = fall.faces[f] + dir * rng.uniform(0.3, 1.8) +
-                         lateral * rng.uniform(-0.3, 0.3) * s.entry_width;
-          const double radius = rng.uniform(0.6, 1.3);
-          const double mound_height = rng.uniform(0.2, 0.5);
-          if (!inFree(p)) continue;
-          mounds.push_back({p, radius, mound_height});
-          plan.clutter.push_back({ClutterKind::kFallDebris, p, {}, radius, mound_height});
-        }
-      }
-    }
-  }
-
+  placeRubble(plan, space, s, clutter_rng.fork(2), mounds);
+  placeFallDebris(plan, space, s, clutter_rng.fork(3), mounds);
   return mounds;
 }
 
