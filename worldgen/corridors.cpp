@@ -161,9 +161,7 @@ std::vector<Bend> findBends(const std::vector<Vec2>& line, double skip_start, do
 
 /// The point at fraction `f` of a polyline's length.
 Vec2 alongPolyline(const std::vector<Vec2>& line, double f) {
-  double total = 0.0;
-  for (std::size_t k = 1; k < line.size(); ++k) total += (line[k] - line[k - 1]).norm();
-  double want = f * total;
+  double want = f * polylineLength(line);
   for (std::size_t k = 1; k < line.size(); ++k) {
     const double len = (line[k] - line[k - 1]).norm();
     if (want <= len && len > 0.0) return line[k - 1] + (want / len) * (line[k] - line[k - 1]);
@@ -221,10 +219,11 @@ void sortJunctionCorridors(Junction& j, const std::vector<int>& new_id) {
     return j.headings[a] != j.headings[b] ? j.headings[a] < j.headings[b]
                                           : j.corridors[a] < j.corridors[b];
   });
-  const Junction copy = j;
+  const std::vector<double> headings = j.headings;
+  const std::vector<int> corridors = j.corridors;
   for (std::size_t t = 0; t < idx.size(); ++t) {
-    j.headings[t] = copy.headings[idx[t]];
-    j.corridors[t] = copy.corridors[idx[t]];
+    j.headings[t] = headings[idx[t]];
+    j.corridors[t] = corridors[idx[t]];
   }
 }
 
