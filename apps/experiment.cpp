@@ -58,14 +58,23 @@ ProtocolRun runProtocol(const std::string& kind, const matcher::ParamValues& par
 
 /// The mapper fed by every graded matcher's held-out pairs (the first one's files at the top
 /// level, the others' under matchers/NAME/).
-void localizeMatchers(const Scenario& scenario, RunAll& run, const Dataset& test,
+/// The mapper's sensing model learnt from the training mines (mapper_model.json).
+void localizeMatchers(const Scenario& scenario, RunAll& run, const Surveys& surveys,
                       nlohmann::json& timing) {
+  const Dataset& test = surveys.test;
   if (test.stops.empty() || test.nodes.empty()) return;
   const std::string trajectory =
       run.files.contains("dataset/trajectory.csv") ? run.files.read("dataset/trajectory.csv") : "";
   const std::vector<mapper::OdometrySample> odometry =
       parseOdometryCsv(trajectory, "dataset/trajectory.csv");
-  const mapper::MapperSettings settings = mapper::mapperSettings(scenario.mapper);
+  std::vector<const Dataset*> training;
+  for (const Dataset& d : surveys.training) training.push_back(&d);
+  const mapper::DegreePairs degrees = trainingDegrees(training);
+  const mapper::MapperSettings declared = mapper::mapperSettings(scenario.mapper);
+  const mapper::MapperSettings settings = calibratedMapperSettings(declared, degrees);
+  const nlohmann::json model = mapperModelJson(declared, settings, degrees);
+  run.files.add("mapper_model.json", model.dump(2) + "\n");
+  run.summary["mapper_model"] = model;
   for (std::size_t m = 0; m < run.matchers.size(); ++m) {
     const MatcherResult& r = run.matchers[m];
     for (const ProtocolRun& p : r.protocols) {
@@ -192,7 +201,7 @@ RunAll runAllCommand(const Scenario& scenario, const std::vector<std::string>& n
     }
   }
   meter.emplace();
-  localizeMatchers(scenario, run, test, timing);
+  localizeMatchers(scenario, run, surveys, timing);
   timing["localization_total"] = meter->seconds();
   peak["localization"] = meter->peakMb();
   timing["peak_rss_mb"] = peak;  // not reproducible either: with the wall times

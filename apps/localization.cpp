@@ -11,6 +11,7 @@
 #include "mapper/evidence.hpp"
 #include "mapper/mapper.hpp"
 #include "matcher/registry.hpp"
+#include "results/degree_confusion.hpp"
 #include "results/localization_files.hpp"
 #include "results/pair_files.hpp"
 
@@ -81,6 +82,53 @@ void readPairStages(const std::string& text, const std::string& source,
                        std::to_string(p.j));
     p.stage = it->second;
   }
+}
+
+mapper::DegreePairs trainingDegrees(const std::vector<const Dataset*>& training) {
+  mapper::DegreePairs out;
+  for (const Dataset* d : training)
+    for (std::size_t k = 0; k < d->nodes.size() && k < d->truth.degree.size(); ++k)
+      out.emplace_back(d->truth.degree[k], d->nodes[k].degree);
+  return out;
+}
+
+mapper::MapperSettings calibratedMapperSettings(mapper::MapperSettings settings,
+                                                const mapper::DegreePairs& training) {
+  const mapper::SensingModel learnt =
+      mapper::calibrateSensing(training, settings.sensing.max_errors);
+  mapper::SensingModel& s = settings.sensing;
+  if (s.hidden_exit_rate < 0.0) s.hidden_exit_rate = learnt.hidden_exit_rate;
+  if (s.phantom_exit_rate < 0.0) s.phantom_exit_rate = learnt.phantom_exit_rate;
+  return settings;
+}
+
+nlohmann::json mapperModelJson(const mapper::MapperSettings& declared,
+                               const mapper::MapperSettings& calibrated,
+                               const mapper::DegreePairs& training) {
+  const auto from = [](double declared_rate) {
+    return declared_rate < 0.0 ? "training mines" : "scenario";
+  };
+  return {{"format", "mineloop.mapper_model/1"},
+          {"hidden_exit_rate", calibrated.sensing.hidden_exit_rate},
+          {"hidden_exit_rate_from", from(declared.sensing.hidden_exit_rate)},
+          {"phantom_exit_rate", calibrated.sensing.phantom_exit_rate},
+          {"phantom_exit_rate_from", from(declared.sensing.phantom_exit_rate)},
+          {"max_sensing_errors", calibrated.sensing.max_errors},
+          {"training_observations", training.size()},
+          {"training_degree_confusion", results::degreeConfusionJson(training)}};
+}
+
+mapper::MapperSettings settingsFromMapperModel(mapper::MapperSettings settings,
+                                               const nlohmann::json& model,
+                                               const std::string& source) {
+  mapper::SensingModel& s = settings.sensing;
+  if (s.hidden_exit_rate < 0.0) s.hidden_exit_rate = jsonNumber(model, "hidden_exit_rate", source);
+  if (s.phantom_exit_rate < 0.0)
+    s.phantom_exit_rate = jsonNumber(model, "phantom_exit_rate", source);
+  for (const double r : {s.hidden_exit_rate, s.phantom_exit_rate})
+    if (!(r >= 0.0 && r <= 0.5))
+      throw InputError(source + ": a sensing rate must be in [0, 0.5]");
+  return settings;
 }
 
 Localization localizeDataset(const Dataset& ds, const std::vector<mapper::OdometrySample>& odometry,
@@ -174,8 +222,18 @@ LocalizeCommand runLocalizeCommand(const std::filesystem::path& run_dir, const s
   matcher::Calibration calibration;
   if (out.matcher != kNoMatcher) readMatcherPairs(run_dir, summary, out.matcher, ds, pairs, calibration);
   const std::filesystem::path traj = run_dir / "dataset" / "trajectory.csv";
+  const std::filesystem::path model_path = run_dir / "mapper_model.json";
+  mapper::MapperSettings settings = mapper::mapperSettings(sc.mapper);
+  if (settings.sensing.hidden_exit_rate < 0.0 || settings.sensing.phantom_exit_rate < 0.0) {
+    if (!std::filesystem::exists(model_path))
+      throw InputError(model_path.string() +
+                       ": missing (a run before the sensing model): run it again, or set "
+                       "mapper.hidden_exit_rate and mapper.phantom_exit_rate");
+    settings = settingsFromMapperModel(
+        settings, parseJson(readFile(model_path), model_path.string()), model_path.string());
+  }
   out.result = localizeDataset(ds, parseOdometryCsv(readFile(traj), traj.string()), pairs,
-                               calibration, mapper::mapperSettings(sc.mapper));
+                               calibration, settings);
   return out;
 }
 

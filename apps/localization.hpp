@@ -36,6 +36,27 @@ struct Localization {
   nlohmann::json timing;        ///< timing_s
 };
 
+/// The (true, detected) degree of every observation of the training mines: what the mapper's
+/// sensing model learns from (training only; the test mine's truth is never read here).
+mapper::DegreePairs trainingDegrees(const std::vector<const Dataset*>& training);
+
+/// `settings` with each sensing rate the scenario left to calibration (negative) learnt from
+/// `training` (mapper::calibrateSensing).
+mapper::MapperSettings calibratedMapperSettings(mapper::MapperSettings settings,
+                                                const mapper::DegreePairs& training);
+
+/// mapper_model.json (format mineloop.mapper_model/1): the sensing rates the mapper ran with,
+/// where they came from, and the training mines' degree confusion they were learnt from.
+nlohmann::json mapperModelJson(const mapper::MapperSettings& declared,
+                               const mapper::MapperSettings& calibrated,
+                               const mapper::DegreePairs& training);
+
+/// The rates of a mapper_model.json into `settings` where the scenario left them to
+/// calibration; InputError naming `source` and the key.
+mapper::MapperSettings settingsFromMapperModel(mapper::MapperSettings settings,
+                                               const nlohmann::json& model,
+                                               const std::string& source);
+
 /// The mapper over `dataset`'s arrivals (its stops and `odometry`), fed with `pairs` through
 /// `calibration`, graded against the data set's true junctions. InputError when the data set
 /// has no stops (observations without time_s, branch_headings_rad, arrival_heading_rad or

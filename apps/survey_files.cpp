@@ -12,6 +12,7 @@
 #include "common/pcd.hpp"
 #include "common/raster.hpp"
 #include "common/stopwatch.hpp"
+#include "results/degree_confusion.hpp"
 
 namespace mineloop::app {
 namespace {
@@ -170,10 +171,12 @@ SurveyStage runSurveyStage(const Scenario& scenario, const worldgen::Mine& mine,
   const std::vector<ObservationDigest>& seen = written.digests;
   std::vector<double> position_errors, radius_errors;
   int degree_ok = 0;
+  mapper::DegreePairs degrees;
   for (const ObservationDigest& o : seen) {
     position_errors.push_back(o.position_error);
     radius_errors.push_back(o.radius_error);
     degree_ok += o.degree == o.true_degree;
+    degrees.emplace_back(o.true_degree, o.degree);
   }
   nlohmann::json doc;
   doc["format"] = "mineloop.observations/1";
@@ -254,6 +257,7 @@ SurveyStage runSurveyStage(const Scenario& scenario, const worldgen::Mine& mine,
       {"degree_accuracy", degree_ok / n},
       {"position_error_median_m", median(position_errors)},
       {"radius_error_median_m", median(radius_errors)},
+      {"degree_confusion", results::degreeConfusionJson(degrees)},
       {"coverage_min", seen.empty() ? 0.0
                                     : std::min_element(seen.begin(), seen.end(),
                                                        [](const auto& a, const auto& b) {

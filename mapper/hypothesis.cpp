@@ -24,8 +24,7 @@ std::optional<CorridorEnd> departureEnd(const Hypothesis& h, const std::vector<A
   const Arrival& a = arrivals[t];
   const Arrival& prev = arrivals[t - 1];
   if (a.previous_exit < 0 || prev.degree <= 0 || a.entry < 0 || a.degree <= 0) return std::nullopt;
-  const int p = h.place[t - 1];
-  return CorridorEnd{p, (a.previous_exit + h.rotation[t - 1]) % prev.degree};
+  return CorridorEnd{h.place[t - 1], h.last_corridors[a.previous_exit]};
 }
 
 const Link& linkAt(const Hypothesis& h, const CorridorEnd& e) {
@@ -41,18 +40,23 @@ double odometryTerm(const Link& known, const Arrival& a, const MapperSettings& s
          logNormal(wrapAngle(a.turn - known.turn), s.turn_sigma) + std::log(kTwoPi);
 }
 
-/// Eq. 5: the arrival's corridor headings against the place's, rotated: the root mean square
-/// of the wrapped differences (a wrong rotation is off at every corridor; a circular mean would
-/// let opposite differences cancel), with an error that grows with the odometry path since
-/// the place was last seen.
-double headingTerm(const Place& p, const Arrival& a, int r, const MapperSettings& s) {
+/// Eq. 5: the arrival's corridor headings against the place's corridors they are put onto:
+/// the root mean square of the wrapped differences over the corridors the place had (a wrong
+/// rotation is off at every corridor; a circular mean would let opposite differences cancel),
+/// with an error that grows with the odometry path since the place was last seen.
+double headingTerm(const Place& p, const Arrival& a, const std::vector<int>& ids,
+                   const MapperSettings& s) {
   if (s.heading_sigma <= 0.0 || a.degree == 0) return 0.0;
   double sum2 = 0.0;
+  int n = 0;
   for (int k = 0; k < a.degree; ++k) {
-    const double d = wrapAngle(a.headings[k] - p.headings[(k + r) % a.degree]);
+    if (ids[k] >= p.degree()) continue;  // new to the place: nothing to compare with
+    const double d = wrapAngle(a.headings[k] - p.headings[ids[k]]);
     sum2 += d * d;
+    ++n;
   }
-  const double rms = std::sqrt(sum2 / a.degree);
+  if (n == 0) return 0.0;
+  const double rms = std::sqrt(sum2 / n);
   const double sigma = s.heading_sigma + s.heading_drift * (a.odometer - p.odometer) / 100.0;
   return logNormal(rms, sigma) + std::log(kTwoPi);
 }
@@ -75,40 +79,52 @@ std::vector<Branch> branches(const Hypothesis& h, const std::vector<Arrival>& ar
   const Arrival& a = arrivals[t];
   const std::optional<CorridorEnd> left = departureEnd(h, arrivals, t);
   const bool left_known = left && linkAt(h, *left).to.place >= 0;
-  int m = 0;  // eq. 1: M, the (place, rotation) options of this degree
-  for (const Place& p : h.places) m += p.degree == a.degree && a.degree > 0 ? a.degree : 0;
-  if (candidates) *candidates = m;
+  // Eq. 1: sum over the places of P(this degree seen | the place), the normaliser of the
+  // prior over (place, explanation) of a place seen again.
+  double seen = 0.0;
+  int options = 0;
+  std::vector<std::vector<Explanation>> ways(h.places.size());
+  for (std::size_t p = 0; p < h.places.size(); ++p) {
+    ways[p] = explanations(h.places[p].degree(), a.degree, settings.sensing);
+    for (const Explanation& e : ways[p]) seen += std::exp(e.log_probability);
+    options += static_cast<int>(ways[p].size());
+  }
+  if (candidates) *candidates = options;
 
   std::vector<Branch> out;
   const int fresh = static_cast<int>(h.places.size());
   if (!left_known) {  // a new place: its corridor ends are all unknown
     Branch b;
     b.place = fresh;
-    b.log_prior = m > 0 ? std::log(settings.new_place_prior) : 0.0;
+    b.log_prior = options > 0 ? std::log(settings.new_place_prior) : 0.0;
     out.push_back(b);
   }
-  if (m == 0) return out;
-  const double log_merge = std::log1p(-settings.new_place_prior) - std::log(m);
+  if (options == 0) return out;
+  const double log_merge = std::log1p(-settings.new_place_prior) - std::log(seen);
   for (int p = 0; p < fresh; ++p) {
     const Place& place = h.places[p];
-    if (place.degree != a.degree) continue;  // a degree mismatch never merges
+    if (ways[p].empty()) continue;
     const double log_matcher = matcherTerm(place, arrivals, a, evidence, settings.max_log_lr);
-    for (int r = 0; r < a.degree; ++r) {
-      Branch b;
-      b.place = p;
-      b.rotation = r;
+    for (const Explanation& e : ways[p]) {
+      const std::vector<int> ids = corridorIds(e, place.order, a.degree, place.degree());
       if (left && a.entry >= 0) {
-        const CorridorEnd entry{p, (a.entry + r) % a.degree};
+        const int id = ids[a.entry];
+        const CorridorEnd entry{p, id};
+        const bool entry_new = id >= place.degree();
         if (left_known) {
           if (!(linkAt(h, *left).to == entry)) continue;  // the corridor leads elsewhere
-          b.log_odometry = odometryTerm(linkAt(h, *left), a, settings);
-        } else if (linkAt(h, entry).to.place >= 0 || entry == *left) {
+        } else if (!entry_new && (linkAt(h, entry).to.place >= 0 || entry == *left)) {
           continue;  // the corridor arrived by is known to lead elsewhere
         }
       }
+      Branch b;
+      b.place = p;
+      b.code = e.code();
+      if (left_known) b.log_odometry = odometryTerm(linkAt(h, *left), a, settings);
       b.log_prior = log_merge;
+      b.log_sensing = e.log_probability;
       b.log_matcher = log_matcher;
-      b.log_heading = headingTerm(place, a, r, settings);
+      b.log_heading = headingTerm(place, a, ids, settings);
       out.push_back(b);
     }
   }
@@ -120,29 +136,38 @@ Hypothesis extend(const Hypothesis& h, const std::vector<Arrival>& arrivals, std
   const Arrival& a = arrivals[t];
   Hypothesis out = h;
   const std::optional<CorridorEnd> left = departureEnd(h, arrivals, t);
+  std::vector<int> ids;
   if (b.place == static_cast<int>(out.places.size())) {
     Place p;
-    p.degree = a.degree;
+    for (int k = 0; k < a.degree; ++k) p.order.push_back(k), ids.push_back(k);
     p.headings.assign(a.degree, 0.0);
     p.links.assign(a.degree, Link{});
     out.places.push_back(std::move(p));
+  } else {
+    Place& p = out.places[b.place];
+    const Explanation e = Explanation::fromCode(b.code);
+    const int fresh = p.degree();
+    ids = corridorIds(e, p.order, a.degree, fresh);
+    p.order = orderAfter(e, p.order, fresh);
+    if (p.degree() > fresh) p.headings.push_back(0.0), p.links.push_back(Link{});
   }
   Place& place = out.places[b.place];
-  for (int k = 0; k < a.degree; ++k) place.headings[(k + b.rotation) % a.degree] = a.headings[k];
+  for (int k = 0; k < a.degree; ++k) place.headings[ids[k]] = a.headings[k];
   place.odometer = a.odometer;
   place.members.push_back(static_cast<int>(t));
   out.place.push_back(b.place);
-  out.rotation.push_back(b.rotation);
+  out.code.push_back(b.code);
   if (left && a.entry >= 0 && out.places[left->place].links[left->corridor].to.place < 0) {
-    const CorridorEnd entry{b.place, (a.entry + b.rotation) % a.degree};
+    const CorridorEnd entry{b.place, ids[a.entry]};
     const double length = std::isfinite(a.length) ? a.length : 0.0;
     const double turn = std::isfinite(a.turn) ? a.turn : 0.0;
     out.places[left->place].links[left->corridor] = Link{entry, length, turn};
     out.places[entry.place].links[entry.corridor] = Link{*left, length, -turn};
   }
+  out.last_corridors = std::move(ids);
   out.log_posterior = h.log_posterior + b.logFactor();
   // splitmix64 over the decision: equal maps, equal hashes.
-  std::uint64_t x = h.hash ^ (static_cast<std::uint64_t>(b.place) * 64 + b.rotation + 1);
+  std::uint64_t x = h.hash ^ (static_cast<std::uint64_t>(b.place) * 64 + b.code + 1);
   x += 0x9e3779b97f4a7c15ULL;
   x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
   x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;

@@ -3,12 +3,14 @@
 /// a place, and the map as an edge-ordered graph (Tully, Kantor, Choset and Werner, IROS
 /// 2009): each place has its corridors in cyclic order, and a corridor end may be known to
 /// lead to a corridor end of another (or the same) place, with the odometry of that corridor.
-/// An arrival joins a place through a rotation r: its corridor k is the place's corridor
-/// (k + r) mod degree, so the cyclic order is kept.
+/// An arrival joins a place through an explanation of what it saw (mapper/sensing.hpp): its
+/// corridors onto the place's, keeping their cyclic order, with an exit hidden or a corridor
+/// new to the place at most as the sensing model allows.
 #include <cstdint>
 #include <vector>
 
 #include "mapper/arrival.hpp"
+#include "mapper/sensing.hpp"
 
 namespace mineloop::mapper {
 
@@ -24,38 +26,47 @@ struct Link {
   double turn = 0.0;    ///< [rad] as driven from this end to `to`
 };
 
+/// A place's corridors have ids in order of first sight; `order` is their cyclic order.
 struct Place {
-  int degree = 0;
+  std::vector<int> order;        ///< corridor ids, counter-clockwise
   std::vector<int> members;      ///< arrival indices, in order
-  std::vector<double> headings;  ///< [rad] odometry frame, per place corridor, latest arrival
+  std::vector<double> headings;  ///< [rad] odometry frame, per corridor id, when last seen
   double odometer = 0.0;         ///< [m] at the latest arrival
-  std::vector<Link> links;       ///< per place corridor
+  std::vector<Link> links;       ///< per corridor id
+  int degree() const { return static_cast<int>(order.size()); }
 };
 
 struct Hypothesis {
-  std::vector<int> place;     ///< per arrival: the place (numbered in order of first arrival)
-  std::vector<int> rotation;  ///< per arrival: r (0 for a place's first arrival)
+  std::vector<int> place;  ///< per arrival: the place (numbered in order of first arrival)
+  /// per arrival: the explanation's code (Explanation::code; 0 for a place's first arrival,
+  /// the rotation when every corridor was seen)
+  std::vector<int> code;
   std::vector<Place> places;
-  double log_posterior = 0.0;  ///< normalised over the live hypotheses
-  std::uint64_t hash = 0;      ///< of (place, rotation) per arrival: the map, canonical
+  std::vector<int> last_corridors;  ///< the latest arrival's corridors as place corridor ids
+  double log_posterior = 0.0;       ///< normalised over the live hypotheses
+  std::uint64_t hash = 0;           ///< of (place, code) per arrival: the map, canonical
 };
 
-/// One way to extend a hypothesis by an arrival: a new place, or place `place` with rotation
-/// `rotation`, and the log of its factor in the posterior (mapper/README.md, eq. 1-5).
+/// One way to extend a hypothesis by an arrival: a new place, or place `place` with the
+/// explanation of code `code`, and the log of its factor in the posterior
+/// (mapper/README.md, eq. 1-5).
 struct Branch {
   int place = -1;  ///< == places.size(): a new place
-  int rotation = 0;
-  double log_prior = 0.0, log_matcher = 0.0, log_odometry = 0.0, log_heading = 0.0;
-  double logFactor() const { return log_prior + log_matcher + log_odometry + log_heading; }
+  int code = 0;  ///< Explanation::code
+  double log_prior = 0.0, log_sensing = 0.0, log_matcher = 0.0, log_odometry = 0.0,
+         log_heading = 0.0;
+  double logFactor() const {
+    return log_prior + log_sensing + log_matcher + log_odometry + log_heading;
+  }
 };
 
 class PairEvidence;
 struct MapperSettings;
 
-/// Every branch of `h` at arrival `a` (`previous`: the arrival before it, null for the
-/// first) that contradicts nothing known: same degree, the corridor left by and the corridor
-/// arrived by either both unknown ends or already each other's. `candidates` receives M,
-/// the number of (place, rotation) options of the arrival's degree before any check.
+/// Every branch of `h` at arrival t that contradicts nothing known: an explanation of what
+/// was seen with a non-zero probability, the corridor left by and the corridor arrived by
+/// either both unknown ends or already each other's. `candidates` receives the number of
+/// (place, explanation) options before any check.
 std::vector<Branch> branches(const Hypothesis& h, const std::vector<Arrival>& arrivals,
                              std::size_t t, const PairEvidence& evidence,
                              const MapperSettings& settings, int* candidates = nullptr);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace mineloop::mapper {
 namespace {
@@ -21,14 +22,14 @@ void normalise(std::vector<Hypothesis>& hs) {
 }
 
 bool sameMap(const Hypothesis& a, const Hypothesis& b) {
-  return a.place == b.place && a.rotation == b.rotation;
+  return a.place == b.place && a.code == b.code;
 }
 
-/// One map held once: children with equal (place, rotation) sequences are summed.
+/// One map held once: children with equal (place, code) sequences are summed.
 int mergeDuplicates(std::vector<Hypothesis>& hs) {
   std::sort(hs.begin(), hs.end(), [](const Hypothesis& a, const Hypothesis& b) {
     if (a.hash != b.hash) return a.hash < b.hash;
-    return a.place != b.place ? a.place < b.place : a.rotation < b.rotation;
+    return a.place != b.place ? a.place < b.place : a.code < b.code;
   });
   std::vector<Hypothesis> out;
   int merged = 0;
@@ -50,11 +51,14 @@ int mergeDuplicates(std::vector<Hypothesis>& hs) {
 
 bool betterHypothesis(const Hypothesis& a, const Hypothesis& b) {
   if (a.log_posterior != b.log_posterior) return a.log_posterior > b.log_posterior;
-  return a.place != b.place ? a.place < b.place : a.rotation < b.rotation;
+  return a.place != b.place ? a.place < b.place : a.code < b.code;
 }
 
 Mapper::Mapper(const MapperSettings& settings, const PairEvidence& evidence)
-    : settings_(settings), evidence_(&evidence), hypotheses_(1) {}
+    : settings_(settings), evidence_(&evidence), hypotheses_(1) {
+  if (settings.sensing.hidden_exit_rate < 0.0 || settings.sensing.phantom_exit_rate < 0.0)
+    throw std::invalid_argument("mapper: the sensing model's rates are not calibrated");
+}
 
 namespace {
 
@@ -66,14 +70,14 @@ struct Candidate {
 };
 
 /// betterHypothesis on the children the candidates would build, without building them: the
-/// child's sequences are its parent's followed by the branch's (place, rotation).
+/// child's sequences are its parent's followed by the branch's (place, code).
 bool betterCandidate(const Candidate& a, const Candidate& b, const std::vector<Hypothesis>& hs) {
   if (a.log_weight != b.log_weight) return a.log_weight > b.log_weight;
   const Hypothesis &pa = hs[a.parent], &pb = hs[b.parent];
   if (pa.place != pb.place) return pa.place < pb.place;
   if (a.branch.place != b.branch.place) return a.branch.place < b.branch.place;
-  if (pa.rotation != pb.rotation) return pa.rotation < pb.rotation;
-  return a.branch.rotation < b.branch.rotation;
+  if (pa.code != pb.code) return pa.code < pb.code;
+  return a.branch.code < b.branch.code;
 }
 
 }  // namespace

@@ -18,7 +18,7 @@ namespace mineloop::mapper {
 struct StepReport {
   int expanded = 0;        ///< hypotheses expanded
   int branches = 0;        ///< consistent branches weighed
-  int contradictions = 0;  ///< (place, rotation) options dropped as inconsistent
+  int contradictions = 0;  ///< (place, explanation) options dropped as inconsistent
   int merged = 0;          ///< branches that were a map already held (summed into it)
   int pruned_ratio = 0, pruned_count = 0;
   int live = 0;  ///< hypotheses kept
@@ -29,7 +29,8 @@ struct StepReport {
 
 class Mapper {
  public:
-  /// `evidence` must outlive the mapper.
+  /// `evidence` must outlive the mapper. std::invalid_argument when the sensing rates are
+  /// not calibrated (negative).
   Mapper(const MapperSettings& settings, const PairEvidence& evidence);
 
   StepReport add(const Arrival& arrival);  ///< arrivals in time order
@@ -46,7 +47,7 @@ class Mapper {
   std::vector<Hypothesis> hypotheses_;
 };
 
-/// Orders hypotheses best first: higher posterior, then the smaller (place, rotation) sequence.
+/// Orders hypotheses best first: higher posterior, then the smaller (place, code) sequence.
 bool betterHypothesis(const Hypothesis& a, const Hypothesis& b);
 
 }  // namespace mineloop::mapper

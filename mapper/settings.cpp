@@ -28,6 +28,14 @@ const std::vector<matcher::ParamDecl>& mapperParams() {
        "Growth of that error per 100 m of odometry path since the place was last seen"},
       {"departure_distance", T::kFloat, "m", 3.0, 0.1, 100,
        "The departure heading from a stop is the direction to the odometry this far out"},
+      {"hidden_exit_rate", T::kFloat, "", kCalibratedRate, kCalibratedRate, 0.5,
+       "P(a corridor of a place is not seen at an arrival: a curtain, a machine, a miss); "
+       "-1: learnt on the training mines' surveys"},
+      {"phantom_exit_rate", T::kFloat, "", kCalibratedRate, kCalibratedRate, 0.5,
+       "P(an arrival sees a corridor its place does not have); -1: learnt on the training "
+       "mines' surveys"},
+      {"max_sensing_errors", T::kInt, "", 1, 0, 1,
+       "Hidden or phantom exits one arrival may have (0: a degree mismatch never merges)"},
   };
   return decls;
 }
@@ -46,6 +54,9 @@ MapperSettings mapperSettings(const matcher::ParamValues& v) {
   s.heading_sigma = v.get("heading_sigma_deg") * deg;
   s.heading_drift = v.get("heading_drift_deg") * deg;
   s.departure_distance = v.get("departure_distance");
+  s.sensing.hidden_exit_rate = v.get("hidden_exit_rate");
+  s.sensing.phantom_exit_rate = v.get("phantom_exit_rate");
+  s.sensing.max_errors = v.getInt("max_sensing_errors");
   return s;
 }
 

@@ -3,6 +3,7 @@
 /// settings they imply.
 #include <vector>
 
+#include "mapper/sensing.hpp"
 #include "matcher/params.hpp"
 
 namespace mineloop::mapper {
@@ -20,7 +21,13 @@ struct MapperSettings {
   double heading_sigma = 0;       ///< [rad] heading error of a place re-observed; 0: off
   double heading_drift = 0;       ///< [rad per 100 m] growth of it with the path between
   double departure_distance = 0;  ///< [m] the departure heading is taken this far out
+  /// Hidden and phantom exits (eq. 1). A negative rate is not calibrated yet: the caller
+  /// sets it from the training mines (calibrateSensing) before the mapper runs.
+  SensingModel sensing;
 };
+
+/// The declared value that asks for the rate learnt on the training mines.
+inline constexpr double kCalibratedRate = -1.0;
 
 /// The declared parameters, in schema order.
 const std::vector<matcher::ParamDecl>& mapperParams();

@@ -4,6 +4,7 @@ add_library(mineloop_results
   grading.cpp     # any matcher's pairs against the truth
   grade_json.cpp  # a grade as summary.json holds it
   map_grading.cpp         # the mapper against the true map
+  degree_confusion.cpp    # detected against true degree
   localization_files.cpp  # localization.csv and summary.json's "localization"
   pair_files.cpp  # scores.csv and pairs.csv, written and read
   pairs.cpp       # the pairs a report shows

@@ -31,6 +31,8 @@ std::vector<Arrival> arrivals(int n) {
 
 mapper::MapperSettings settings(int k) {
   mapper::MapperSettings s = mapper::defaultMapperSettings();
+  s.sensing.hidden_exit_rate = 0.0;  // exact sensing
+  s.sensing.phantom_exit_rate = 0.0;
   s.max_hypotheses = k;
   s.prune_ratio = 0.0;
   s.heading_sigma = 0.0;

@@ -19,6 +19,7 @@
 #include "mapper/arrival.hpp"
 #include "mapper/evidence.hpp"
 #include "mapper/mapper.hpp"
+#include "mapper/sensing.hpp"
 #include "mapper/settings.hpp"
 
 namespace mineloop::mapper {
@@ -34,6 +35,15 @@ double wrap(double a) {
 
 double logNormal(double x, double sigma) {
   return -0.5 * (x / sigma) * (x / sigma) - std::log(sigma * std::sqrt(2.0 * kPi));
+}
+
+/// The declared defaults with exact sensing (no hidden or phantom exit): the model of the
+/// mapper before its sensing model, where a degree mismatch never merges.
+MapperSettings exactSensing() {
+  MapperSettings s = defaultMapperSettings();
+  s.sensing.hidden_exit_rate = 0.0;
+  s.sensing.phantom_exit_rate = 0.0;
+  return s;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -129,7 +139,8 @@ Key truthMap(const Tour& tour, std::size_t n) {
     const std::vector<double>& mine = tour.dirs[t];
     const std::vector<double>& theirs = tour.dirs[it->second];
     k.first.push_back(place);
-    k.second.push_back(fresh ? 0 : indexOf(theirs, mine[0]));
+    const bool found = std::count(theirs.begin(), theirs.end(), mine[0]) > 0;
+    k.second.push_back(fresh ? 0 : found ? indexOf(theirs, mine[0]) : -1);
   }
   return k;
 }
@@ -203,68 +214,153 @@ class Oracle {
 
  private:
   struct End {
-    int place = -1, corridor = -1;
+    int place = -1, corridor = -1;  // corridor: the place's id, in order of first sight
     auto operator<=>(const End&) const = default;
   };
   struct Corridor {
     End to;
     double length = 0.0, turn = 0.0;  // as driven from the end that holds it
   };
+  struct PlaceState {
+    std::vector<int> order;        // ids, counter-clockwise
+    std::vector<double> heading;   // per id, when last seen
+    double odometer = 0.0;         // at the latest arrival
+  };
   struct State {
-    std::vector<int> place, rotation, degree;  // degree: per place
+    std::vector<int> place, code;
+    std::vector<PlaceState> places;
+    std::vector<int> last;  // the latest arrival's corridors as ids
     std::map<End, Corridor> links;
     double log_weight = 0.0;  // the product of the factors so far
   };
+  /// One way to see a place: the position in its order of each arrival corridor (-1: new to
+  /// the place), the README's code of it and its probability (eq. 1).
+  struct Way {
+    std::vector<int> pos;
+    int code = 0;
+    double p = 0.0;
+  };
+
+  /// Every map of the arrival's corridors to the place's, by brute force over all
+  /// assignments, kept when injective, in cyclic order and within the allowed differences.
+  std::vector<Way> ways(const PlaceState& place, const Arrival& a) const {
+    const int n = static_cast<int>(place.order.size()), d = a.degree;
+    const double h = s_.sensing.hidden_exit_rate, f = s_.sensing.phantom_exit_rate;
+    const bool errors = s_.sensing.max_errors >= 1;
+    const double exact = std::pow(1 - h, n) * (1 - f);
+    const double z = exact + (errors ? (n >= 2 ? n * h * std::pow(1 - h, n - 1) * (1 - f) : 0.0) +
+                                           std::pow(1 - h, n) * f
+                                     : 0.0);
+    std::vector<Way> out;
+    std::vector<int> pos(d, -1);
+    const int combos = static_cast<int>(std::pow(n + 1, d));
+    for (int c = 0; c < combos; ++c) {
+      for (int k = 0, x = c; k < d; ++k, x /= n + 1) pos[k] = x % (n + 1) - 1;
+      std::vector<int> matched;
+      for (const int q : pos)
+        if (q >= 0) matched.push_back(q);
+      if (matched.empty() || std::set<int>(matched.begin(), matched.end()).size() != matched.size())
+        continue;
+      const int m = static_cast<int>(matched.size()), hidden = n - m, added = d - m;
+      if (hidden + added > (errors ? 1 : 0)) continue;
+      int descents = 0;  // a cyclic order read from any corridor rises but once
+      for (int k = 0; k < m; ++k) descents += matched[(k + 1) % m] < matched[k];
+      if (m >= 2 && descents != 1) continue;
+      Way w;
+      w.pos = pos;
+      if (hidden == 0 && added == 0) {
+        w.p = exact / (z * n);
+        w.code = pos[0];
+      } else if (hidden == 1) {
+        w.p = h * std::pow(1 - h, n - 1) * (1 - f) / (z * d);
+        int gap = 0;
+        while (std::count(pos.begin(), pos.end(), gap)) ++gap;
+        w.code = (pos[0] - (pos[0] > gap)) + 16 * (gap + 1);
+      } else {
+        w.p = std::pow(1 - h, n) * f / (z * n * d);
+        const int q = static_cast<int>(std::find(pos.begin(), pos.end(), -1) - pos.begin());
+        w.code = pos[(q + 1) % d] + 256 * (q + 1);
+      }
+      if (w.p > 0.0) out.push_back(w);
+    }
+    return out;
+  }
 
   /// Depth first: a prefix that contradicts the map has no consistent extension either.
   void grow(const State& s) {
     const std::size_t t = s.place.size();
-    maps_[t][{s.place, s.rotation}] = s.log_weight;
+    maps_[t][{s.place, s.code}] = s.log_weight;
     if (t == arrivals_.size()) return;
-    const int places = static_cast<int>(s.degree.size()), d = arrivals_[t].degree;
-    for (int p = 0; p <= places; ++p) {
-      if (p < places && s.degree[p] != d) continue;  // a degree mismatch never merges
-      for (int r = 0; r < (p < places ? d : 1); ++r) {
+    const Arrival& a = arrivals_[t];
+    const int places = static_cast<int>(s.places.size());
+    std::vector<std::vector<Way>> all(places);
+    double seen = 0.0;  // eq. 1: the sum over the places of P(what was seen | the place)
+    int options = 0;
+    for (int p = 0; p < places; ++p) {
+      all[p] = ways(s.places[p], a);
+      for (const Way& w : all[p]) seen += w.p, ++options;
+    }
+    State fresh = s;
+    if (apply(fresh, places, nullptr)) {
+      fresh.log_weight += options > 0 ? std::log(s_.new_place_prior) : 0.0;
+      grow(fresh);
+    }
+    for (int p = 0; p < places; ++p)
+      for (const Way& w : all[p]) {
         State next = s;
-        const std::optional<double> f = factor(s, p, r, next.links);
-        if (!f) continue;
-        next.place.push_back(p);
-        next.rotation.push_back(r);
-        if (p == places) next.degree.push_back(d);
-        next.log_weight += *f;
+        const std::optional<Corridor> again = apply(next, p, &w);
+        if (!again) continue;
+        next.log_weight += std::log((1.0 - s_.new_place_prior) / seen) + std::log(w.p) +
+                           matcher(s, p);
+        if (again->to.place >= 0) next.log_weight += odometry(*again, a);
+        if (s_.heading_sigma > 0.0) next.log_weight += heading(s, p, w);
         grow(next);
       }
-    }
   }
 
-  /// Log factor of arrival t = s.place.size() at (p, r), its corridor recorded in `links`;
-  /// nullopt when the map contradicts it (eq. 2).
-  std::optional<double> factor(const State& s, int p, int r, std::map<End, Corridor>& links) const {
+  /// Arrival t = s.place.size() at place p (`way`: null for a new place) recorded in `s`;
+  /// nullopt when the map contradicts it (eq. 2), else the corridor driven when it was driven
+  /// before (to.place -1 otherwise).
+  std::optional<Corridor> apply(State& s, int p, const Way* way) const {
     const std::size_t t = s.place.size();
     const Arrival& a = arrivals_[t];
-    const bool fresh = p == static_cast<int>(s.degree.size());
-    const End entry{p, (a.entry + r) % a.degree};
-    std::optional<Corridor> again;  // the corridor, when driven before
+    const bool is_new = way == nullptr;
+    if (is_new) s.places.push_back({});
+    PlaceState& place = s.places[p];
+    std::vector<int> ids(a.degree);
+    for (int k = 0; k < a.degree; ++k) {
+      const int q = is_new ? -1 : way->pos[k];
+      ids[k] = q >= 0 ? place.order[q] : static_cast<int>(place.heading.size()) + (is_new ? k : 0);
+    }
+    Corridor again;
     if (t > 0 && a.previous_exit >= 0) {
-      const End left{s.place[t - 1],
-                     (a.previous_exit + s.rotation[t - 1]) % arrivals_[t - 1].degree};
-      const auto known = links.find(left);
-      if (known != links.end()) {
-        if (fresh || known->second.to != entry) return std::nullopt;
+      const End left{s.place[t - 1], s.last[a.previous_exit]};
+      const End entry{p, ids[a.entry]};
+      const auto known = s.links.find(left);
+      if (known != s.links.end()) {
+        if (is_new || known->second.to != entry) return std::nullopt;
         again = known->second;
       } else {
-        if (links.count(entry) || entry == left) return std::nullopt;
-        links[left] = {entry, a.length, a.turn};
-        links[entry] = {left, a.length, -a.turn};
+        if (s.links.count(entry) || entry == left) return std::nullopt;
+        s.links[left] = {entry, a.length, a.turn};
+        s.links[entry] = {left, a.length, -a.turn};
       }
     }
-    const int m =
-        a.degree * static_cast<int>(std::count(s.degree.begin(), s.degree.end(), a.degree));
-    if (fresh) return m > 0 ? std::log(s_.new_place_prior) : 0.0;  // eq. 1
-    double f = std::log((1.0 - s_.new_place_prior) / m) + matcher(s, p);
-    if (again) f += odometry(*again, a);
-    if (s_.heading_sigma > 0.0) f += heading(s, p, r);
-    return f;
+    if (is_new) {
+      for (int k = 0; k < a.degree; ++k) place.order.push_back(k);
+      place.heading.assign(a.degree, 0.0);
+    } else if (const auto q = std::find(way->pos.begin(), way->pos.end(), -1);
+               q != way->pos.end()) {  // the new corridor between its two neighbours
+      const int k = static_cast<int>(q - way->pos.begin());
+      place.order.insert(place.order.begin() + way->pos[(k + 1) % a.degree], ids[k]);
+      place.heading.push_back(0.0);
+    }
+    for (int k = 0; k < a.degree; ++k) place.heading[ids[k]] = a.headings[k];
+    place.odometer = a.odometer;
+    s.place.push_back(p);
+    s.code.push_back(is_new ? 0 : way->code);
+    s.last = ids;
+    return again;
   }
 
   /// Eq. 4: the mean of the clamped log LRs against the place's earlier arrivals.
@@ -289,24 +385,22 @@ class Oracle {
            std::log(s_.length_range) + std::log(2.0 * kPi);
   }
 
-  /// Eq. 5: the root mean square heading difference to the place's latest arrival.
-  double heading(const State& s, int p, int r) const {
-    const std::size_t t = s.place.size();
-    std::size_t latest = 0;
-    for (std::size_t q = 0; q < t; ++q)
-      if (s.place[q] == p) latest = q;
-    const Arrival& a = arrivals_[t];
-    const Arrival& l = arrivals_[latest];
-    std::vector<double> place_heading(a.degree);
-    for (int k = 0; k < a.degree; ++k)
-      place_heading[(k + s.rotation[latest]) % a.degree] = l.headings[k];
+  /// Eq. 5: the root mean square heading difference over the corridors the place had, each
+  /// against its heading when last seen.
+  double heading(const State& s, int p, const Way& w) const {
+    const Arrival& now = arrivals_[s.place.size()];
+    const PlaceState& place = s.places[p];
     double squares = 0.0;
-    for (int k = 0; k < a.degree; ++k) {
-      const double diff = wrap(a.headings[k] - place_heading[(k + r) % a.degree]);
+    int n = 0;
+    for (int k = 0; k < now.degree; ++k) {
+      if (w.pos[k] < 0) continue;
+      const double diff = wrap(now.headings[k] - place.heading[place.order[w.pos[k]]]);
       squares += diff * diff;
+      ++n;
     }
-    const double sigma = s_.heading_sigma + s_.heading_drift * (a.odometer - l.odometer) / 100.0;
-    return logNormal(std::sqrt(squares / a.degree), sigma) + std::log(2.0 * kPi);
+    const double sigma =
+        s_.heading_sigma + s_.heading_drift * (now.odometer - place.odometer) / 100.0;
+    return logNormal(std::sqrt(squares / n), sigma) + std::log(2.0 * kPi);
   }
 
   const std::vector<Arrival>& arrivals_;
@@ -352,6 +446,67 @@ MapperSettings exhaustive(MapperSettings s) {
   return s;
 }
 
+/// The sensing model on: hidden and phantom exits possible and paid for.
+MapperSettings withSensing(MapperSettings s) {
+  s.sensing.hidden_exit_rate = 0.04;
+  s.sensing.phantom_exit_rate = 0.03;
+  return s;
+}
+
+/// Arrival t's corridors replaced by `dirs` (lattice directions; kPhantom for one that is not
+/// there, with its odometry heading `phantom`): its entry, and the next arrival's corridor
+/// left by, found again by direction.
+constexpr double kPhantom = 99.0;
+
+void resense(Tour& tour, std::size_t t, std::vector<double> dirs, double phantom = 0.0) {
+  Arrival& a = tour.arrivals[t];
+  const double entry = tour.dirs[t][a.entry];
+  const double exit = t + 1 < tour.arrivals.size()
+                          ? tour.dirs[t][tour.arrivals[t + 1].previous_exit]
+                          : kPhantom;
+  std::vector<std::pair<double, double>> corridors;  // (odometry heading, direction)
+  for (const double d : dirs) {
+    double h = phantom;
+    for (std::size_t k = 0; k < tour.dirs[t].size(); ++k)
+      if (tour.dirs[t][k] == d) h = a.headings[k];
+    corridors.push_back({h, d});
+  }
+  std::sort(corridors.begin(), corridors.end());
+  a.headings.clear();
+  tour.dirs[t].clear();
+  for (const auto& [h, d] : corridors) a.headings.push_back(h), tour.dirs[t].push_back(d);
+  a.degree = static_cast<int>(dirs.size());
+  a.entry = indexOf(tour.dirs[t], entry);
+  if (t + 1 < tour.arrivals.size())
+    tour.arrivals[t + 1].previous_exit = indexOf(tour.dirs[t], exit);
+}
+
+/// The 2 x 2 tour with the middle junction's south exit hidden at its second visit (a
+/// curtain): a degree 3 at a place of degree 4.
+Tour hiddenExitTour() {
+  Tour tour = twoByTwoTour();
+  resense(tour, 8, {0.0, kPi / 2, kPi});
+  tour.arrivals.resize(12);
+  return tour;
+}
+
+/// The 2 x 2 tour with the middle junction's east exit missed at its first visit: the place
+/// grows a corridor at the second visit, which arrives along that very corridor.
+Tour grownPlaceTour() {
+  Tour tour = twoByTwoTour();
+  resense(tour, 2, {kPi / 2, kPi, -kPi / 2});
+  tour.arrivals.resize(12);
+  return tour;
+}
+
+/// The 1 x 2 tour with a phantom corridor to the south at junction B's second visit.
+Tour phantomExitTour() {
+  Tour tour = onePillarPairTour();
+  resense(tour, 5, {0.0, kPi / 2, kPi, kPhantom}, -kPi / 2 + 0.1);
+  tour.arrivals.resize(13);
+  return tour;
+}
+
 /// After every arrival: the live hypotheses are exactly the consistent maps, with the
 /// oracle's posteriors.
 void expectMatchesOracle(const Tour& tour, const LogLrs& lrs, const MapperSettings& settings) {
@@ -366,7 +521,7 @@ void expectMatchesOracle(const Tour& tour, const LogLrs& lrs, const MapperSettin
     ASSERT_EQ(hs.size(), want.size()) << "arrival " << t;
     std::set<Key> seen;
     for (const Hypothesis& h : hs) {
-      const Key key{h.place, h.rotation};
+      const Key key{h.place, h.code};
       ASSERT_TRUE(seen.insert(key).second) << "arrival " << t << ": a map held twice";
       const auto it = want.find(key);
       ASSERT_NE(it, want.end()) << "arrival " << t << ": an inconsistent map is live";
@@ -375,8 +530,10 @@ void expectMatchesOracle(const Tour& tour, const LogLrs& lrs, const MapperSettin
         EXPECT_NEAR(h.log_posterior, it->second, 1e-8) << "arrival " << t;
       }
     }
-    const auto truth = want.find(truthMap(tour, t + 1));
-    ASSERT_NE(truth, want.end()) << "arrival " << t << ": the true map is inconsistent";
+    const std::vector<int> truth = truthMap(tour, t + 1).first;
+    ASSERT_TRUE(std::any_of(want.begin(), want.end(),
+                            [&](const auto& m) { return m.first.first == truth; }))
+        << "arrival " << t << ": the true map is inconsistent";
     double best = -1e300;
     for (const auto& [key, lp] : want) best = std::max(best, lp);
     least_certain = std::min(least_certain, std::exp(best));
@@ -388,24 +545,24 @@ void expectMatchesOracle(const Tour& tour, const LogLrs& lrs, const MapperSettin
 
 TEST(MapperOracle, OnePillarPairExactPosteriorWithHeadings) {
   const Tour tour = onePillarPairTour();
-  expectMatchesOracle(tour, noisyEvidence(tour, 11), exhaustive(defaultMapperSettings()));
+  expectMatchesOracle(tour, noisyEvidence(tour, 11), exhaustive(exactSensing()));
 }
 
 TEST(MapperOracle, OnePillarPairExactPosteriorWithoutHeadings) {
   const Tour tour = onePillarPairTour();
-  MapperSettings s = exhaustive(defaultMapperSettings());
+  MapperSettings s = exhaustive(exactSensing());
   s.heading_sigma = 0.0;
   expectMatchesOracle(tour, noisyEvidence(tour, 12), s);
 }
 
 TEST(MapperOracle, TwoByTwoExactPosteriorWithHeadings) {
   const Tour tour = twoByTwoTour();
-  expectMatchesOracle(tour, noisyEvidence(tour, 21), exhaustive(defaultMapperSettings()));
+  expectMatchesOracle(tour, noisyEvidence(tour, 21), exhaustive(exactSensing()));
 }
 
 TEST(MapperOracle, TwoByTwoExactPosteriorWithoutHeadings) {
   const Tour tour = twoByTwoTour();
-  MapperSettings s = exhaustive(defaultMapperSettings());
+  MapperSettings s = exhaustive(exactSensing());
   s.heading_sigma = 0.0;
   expectMatchesOracle(tour, noisyEvidence(tour, 22), s);
 }
@@ -415,14 +572,43 @@ TEST(MapperOracle, TwoByTwoExactPosteriorWithAnUnknownExit) {
   // arrival 5 is no longer forced along the known corridor.
   Tour tour = twoByTwoTour();
   tour.arrivals[5].previous_exit = -1;
-  expectMatchesOracle(tour, noisyEvidence(tour, 23), exhaustive(defaultMapperSettings()));
+  expectMatchesOracle(tour, noisyEvidence(tour, 23), exhaustive(exactSensing()));
 }
 
 TEST(MapperOracle, OnePillarPairExactPosteriorWithManyUnknownExits) {
   const Tour tour = sparseExitTour();
-  MapperSettings s = exhaustive(defaultMapperSettings());
+  MapperSettings s = exhaustive(exactSensing());
   s.heading_sigma = 0.0;
   expectMatchesOracle(tour, noisyEvidence(tour, 13), s);
+}
+
+TEST(MapperOracle, TwoByTwoExactPosteriorWithAHiddenExit) {
+  const Tour tour = hiddenExitTour();
+  expectMatchesOracle(tour, noisyEvidence(tour, 24), exhaustive(withSensing(exactSensing())));
+}
+
+TEST(MapperOracle, TwoByTwoExactPosteriorWithAPlaceThatGrows) {
+  const Tour tour = grownPlaceTour();
+  MapperSettings s = exhaustive(withSensing(exactSensing()));
+  s.heading_sigma = 0.0;
+  expectMatchesOracle(tour, noisyEvidence(tour, 25), s);
+}
+
+TEST(MapperOracle, OnePillarPairExactPosteriorWithAPhantomExit) {
+  const Tour tour = phantomExitTour();
+  expectMatchesOracle(tour, noisyEvidence(tour, 14), exhaustive(withSensing(exactSensing())));
+}
+
+TEST(MapperOracle, WithExactSensingEachFaultContradictsTheTruth) {
+  // With exact sensing each fault contradicts the true map: no live map has its partition.
+  for (const Tour& tour : {hiddenExitTour(), grownPlaceTour(), phantomExitTour()}) {
+    const MapperSettings s = exhaustive(exactSensing());
+    const Posteriors oracle = Oracle(tour.arrivals, noisyEvidence(tour, 3), s).run();
+    const std::vector<int> truth = truthMap(tour, tour.arrivals.size()).first;
+    const std::map<Key, double>& maps = oracle.back();
+    EXPECT_FALSE(std::any_of(maps.begin(), maps.end(),
+                             [&](const auto& m) { return m.first.first == truth; }));
+  }
 }
 
 TEST(MapperOracle, ToursRevisitJunctionsWithOtherRotations) {
@@ -441,7 +627,7 @@ TEST(MapperOracle, HypothesesBestFirstAndNormalised) {
   // Without headings and with few edges, rotations of one place tie exactly: the smaller
   // (place, rotation) sequence must come first.
   const Tour tour = sparseExitTour();
-  MapperSettings s = exhaustive(defaultMapperSettings());
+  MapperSettings s = exhaustive(exactSensing());
   s.heading_sigma = 0.0;
   const PairEvidence evidence = toEvidence(noisyEvidence(tour, 13), s.max_log_lr);
   Mapper mapper(s, evidence);
@@ -457,7 +643,7 @@ TEST(MapperOracle, HypothesesBestFirstAndNormalised) {
       EXPECT_GE(before.log_posterior, h.log_posterior);
       if (before.log_posterior == h.log_posterior) {
         ++ties;
-        EXPECT_LT(Key(before.place, before.rotation), Key(h.place, h.rotation));
+        EXPECT_LT(Key(before.place, before.code), Key(h.place, h.code));
       }
     }
     EXPECT_NEAR(sum, 1.0, 1e-12);
@@ -484,7 +670,7 @@ Arrival arrival(int id, std::vector<double> headings, int entry, int previous_ex
 
 std::set<Key> liveMaps(const Mapper& m) {
   std::set<Key> out;
-  for (const Hypothesis& h : m.hypotheses()) out.insert({h.place, h.rotation});
+  for (const Hypothesis& h : m.hypotheses()) out.insert({h.place, h.code});
   return out;
 }
 
@@ -495,7 +681,7 @@ TEST(MapperRules, AKnownCorridorForcesPlaceAndCorridor) {
   PairEvidence evidence;
   evidence.set(3, 2, 13.0);
   evidence.set(3, 1, -13.0);
-  MapperSettings s = exhaustive(defaultMapperSettings());
+  MapperSettings s = exhaustive(exactSensing());
   s.heading_sigma = 0.0;
   Mapper m(s, evidence);
   m.add(arrival(1, {-1.5, 0.0, 1.6}, 0));
@@ -518,13 +704,13 @@ TEST(MapperRules, AContradictionEverywhereDropsTheEdge) {
   // corridor leads to a place of degree 3 in every hypothesis, and a new place is not
   // allowed at its end. The corridor left by is forgotten for this arrival instead.
   const PairEvidence evidence;
-  MapperSettings s = exhaustive(defaultMapperSettings());
+  MapperSettings s = exhaustive(exactSensing());
   s.heading_sigma = 0.0;
   Mapper m(s, evidence);
   m.add(arrival(1, {-1.5, 0.0, 1.6}, 0));
   m.add(arrival(2, {-1.6, 0.05, 1.55}, 1, 2, 20.0, 0.1, 20.0));
   std::map<Key, double> before;
-  for (const Hypothesis& h : m.hypotheses()) before[{h.place, h.rotation}] = h.log_posterior;
+  for (const Hypothesis& h : m.hypotheses()) before[{h.place, h.code}] = h.log_posterior;
   const StepReport rep = m.add(arrival(3, {-3.0, -1.5, 0.0, 1.6}, 0, 1, 20.4, -0.1, 40.4));
   EXPECT_TRUE(rep.edge_dropped);
   EXPECT_EQ(m.arrivals().back().previous_exit, -1);
@@ -534,20 +720,20 @@ TEST(MapperRules, AContradictionEverywhereDropsTheEdge) {
     const int places = *std::max_element(h.place.begin(), h.place.end() - 1) + 1;
     EXPECT_EQ(h.place.back(), places);
     const Key parent{{h.place.begin(), h.place.end() - 1},
-                     {h.rotation.begin(), h.rotation.end() - 1}};
+                     {h.code.begin(), h.code.end() - 1}};
     ASSERT_TRUE(before.count(parent));
     EXPECT_NEAR(h.log_posterior, before.at(parent), 1e-12);
   }
 }
 
-TEST(MapperRules, ADegreeMismatchNeverMerges) {
+TEST(MapperRules, ADegreeMismatchNeverMergesWithExactSensing) {
   const std::vector<Arrival> arrivals = {
       arrival(1, {-2.0, 0.1, 2.2}, 0), arrival(2, {-3.0, -1.4, 0.2, 1.7}, 1),
       arrival(3, {-2.1, 0.0, 2.1}, 2), arrival(4, {-2.9, -1.3, 0.1, 1.6}, 3)};
   PairEvidence evidence;
   for (int i = 2; i <= 4; ++i)
     for (int j = 1; j < i; ++j) evidence.set(i, j, 13.8);  // "the same place", every pair
-  MapperSettings s = exhaustive(defaultMapperSettings());
+  MapperSettings s = exhaustive(exactSensing());
   s.heading_sigma = 0.0;
   Mapper m(s, evidence);
   for (const Arrival& a : arrivals) m.add(a);
@@ -561,9 +747,90 @@ TEST(MapperRules, ADegreeMismatchNeverMerges) {
         }
 }
 
+TEST(MapperRules, ADegreeMismatchMergesAtItsSensingCost) {
+  // A place of 3 corridors and an arrival that sees 4: 12 explanations of one corridor new to
+  // the place, each of probability (1 - h)^3 f / (Z 12). Eq. 1 normalises over what the
+  // places explain, so with no other evidence each merge gets (1 - pi_new) / 12 whatever the
+  // rates, and the new place pi_new.
+  const PairEvidence evidence;
+  MapperSettings s = exhaustive(withSensing(exactSensing()));
+  s.heading_sigma = 0.0;
+  Mapper m(s, evidence);
+  m.add(arrival(1, {-2.0, 0.1, 2.2}, 0));
+  m.add(arrival(2, {-3.0, -1.4, 0.2, 1.7}, 1));
+  ASSERT_EQ(m.hypotheses().size(), 13u);
+  for (const Hypothesis& h : m.hypotheses()) {
+    const double want = h.place[1] == 1 ? s.new_place_prior : (1.0 - s.new_place_prior) / 12.0;
+    EXPECT_NEAR(std::exp(h.log_posterior), want, 1e-12);
+    if (h.place[1] == 0) EXPECT_EQ(h.places[0].degree(), 4);  // the place grew
+  }
+  // A third arrival of degree 3 at a grown place: one corridor hidden, at the sensing cost.
+  const double h = s.sensing.hidden_exit_rate, f = s.sensing.phantom_exit_rate;
+  const double z4 = std::pow(1 - h, 4) * (1 - f) + 4 * h * std::pow(1 - h, 3) * (1 - f) +
+                    std::pow(1 - h, 4) * f;
+  EXPECT_NEAR(std::exp(logSeenDegree(4, 3, s.sensing)), 4 * h * std::pow(1 - h, 3) * (1 - f) / z4,
+              1e-12);
+}
+
+TEST(MapperSensing, ExplanationsSumToTheSeenDegree) {
+  SensingModel m;
+  m.hidden_exit_rate = 0.07;
+  m.phantom_exit_rate = 0.02;
+  for (int n = 1; n <= 5; ++n) {
+    double total = 0.0;
+    for (int d = 1; d <= 6; ++d) {
+      double sum = 0.0;
+      std::set<std::vector<int>> distinct;
+      const std::vector<int> order = [&] {
+        std::vector<int> o;
+        for (int k = n - 1; k >= 0; --k) o.push_back(k);  // ids in any order
+        return o;
+      }();
+      for (const Explanation& e : explanations(n, d, m)) {
+        sum += std::exp(e.log_probability);
+        EXPECT_EQ(Explanation::fromCode(e.code()).code(), e.code());
+        const std::vector<int> ids = corridorIds(e, order, d, n);
+        EXPECT_TRUE(distinct.insert(ids).second) << "two explanations, one correspondence";
+        // The corridors in the order after it, read from the arrival's, rise but once.
+        const std::vector<int> after = orderAfter(e, order, n);
+        std::vector<int> pos;
+        for (const int id : ids)
+          pos.push_back(static_cast<int>(std::find(after.begin(), after.end(), id) - after.begin()));
+        int descents = 0;
+        for (int k = 0; k < d; ++k) descents += pos[(k + 1) % d] < pos[k];
+        if (d >= 2) EXPECT_EQ(descents, 1) << "n " << n << " d " << d;
+      }
+      const double want = std::exp(logSeenDegree(n, d, m));
+      EXPECT_NEAR(sum, want, 1e-12) << "n " << n << " d " << d;
+      EXPECT_EQ(want > 0.0, std::abs(n - d) <= 1 && !(d == n - 1 && n < 2));
+      total += sum;
+    }
+    EXPECT_NEAR(total, 1.0, 1e-12) << "n " << n;
+  }
+  m.max_errors = 0;
+  EXPECT_TRUE(explanations(3, 4, m).empty());
+  EXPECT_EQ(explanations(3, 3, m).size(), 3u);
+}
+
+TEST(MapperSensing, CalibrationCountsHiddenAndPhantomExits) {
+  // 4 observations of 14 true corridors: one 4-way seen as 3 (one hidden), one 3-way seen as
+  // 4 (one phantom); a pair without truth is not counted.
+  const SensingModel m = calibrateSensing({{4, 4}, {4, 3}, {3, 4}, {3, 3}, {0, 3}}, 1);
+  EXPECT_NEAR(m.hidden_exit_rate, 1.5 / 15.0, 1e-15);
+  EXPECT_NEAR(m.phantom_exit_rate, 1.5 / 5.0, 1e-15);
+  const SensingModel none = calibrateSensing({}, 1);
+  EXPECT_EQ(none.hidden_exit_rate, 0.0);
+  EXPECT_EQ(none.phantom_exit_rate, 0.0);
+}
+
+TEST(MapperSensing, UncalibratedRatesAreRefused) {
+  const PairEvidence evidence;
+  EXPECT_THROW(Mapper(defaultMapperSettings(), evidence), std::invalid_argument);
+}
+
 TEST(MapperRules, APerfectMatcherPutsTheTruthOnTop) {
   const Tour tour = twoByTwoTour();
-  MapperSettings s = defaultMapperSettings();
+  MapperSettings s = exactSensing();
   s.max_log_lr = 30.0;
   const PairEvidence evidence = toEvidence(perfectEvidence(tour, 30.0), 30.0);
   Mapper m(s, evidence);
@@ -572,7 +839,7 @@ TEST(MapperRules, APerfectMatcherPutsTheTruthOnTop) {
     const Hypothesis& top = m.hypotheses().front();
     const Key truth = truthMap(tour, t + 1);
     EXPECT_EQ(canonical(top.place), truth.first) << "arrival " << t;
-    EXPECT_EQ(top.rotation, truth.second) << "arrival " << t;
+    EXPECT_EQ(top.code, truth.second) << "arrival " << t;
     EXPECT_GT(std::exp(top.log_posterior), 1.0 - 1e-6) << "arrival " << t;
   }
 }
@@ -585,7 +852,7 @@ TEST(MapperRules, NoEvidenceGivesThePriorAlone) {
       arrival(1, {-2.0, 0.1, 2.2}, 0), arrival(2, {-2.1, 0.0, 2.1}, 1), arrival(3, {-1.5, 0.0}, 0),
       arrival(4, {-2.0, 0.2, 2.0}, 2), arrival(5, {-1.6, 0.1}, 1)};
   const PairEvidence evidence;
-  MapperSettings s = exhaustive(defaultMapperSettings());
+  MapperSettings s = exhaustive(exactSensing());
   s.heading_sigma = 0.0;
   Mapper m(s, evidence);
   for (const Arrival& a : arrivals) m.add(a);
@@ -601,7 +868,7 @@ TEST(MapperRules, NoEvidenceGivesThePriorAlone) {
   for (const auto& [key, p] : want) {
     const auto it = std::find_if(
         m.hypotheses().begin(), m.hypotheses().end(),
-        [&](const Hypothesis& h) { return h.place == key.first && h.rotation == key.second; });
+        [&](const Hypothesis& h) { return h.place == key.first && h.code == key.second; });
     ASSERT_NE(it, m.hypotheses().end());
     EXPECT_NEAR(std::exp(it->log_posterior), p, 1e-12);
   }
@@ -612,7 +879,7 @@ TEST(MapperRules, EvidenceIsClampedToTheSettingsMaxLogLr) {
   // was built without a clamp of its own.
   PairEvidence evidence;
   evidence.set(2, 1, 50.0);
-  MapperSettings s = exhaustive(defaultMapperSettings());
+  MapperSettings s = exhaustive(exactSensing());
   s.heading_sigma = 0.0;
   Mapper m(s, evidence);
   m.add(arrival(1, {-2.0, 0.1, 2.2}, 0));
@@ -653,7 +920,7 @@ void expectPrunedToBest(const MapperSettings& settings, bool by_ratio) {
     for (std::size_t i = 0; i < hs.size(); ++i) {
       const Hypothesis& f = full.hypotheses()[i];
       EXPECT_EQ(hs[i].place, f.place);
-      EXPECT_EQ(hs[i].rotation, f.rotation);
+      EXPECT_EQ(hs[i].code, f.code);
       EXPECT_NEAR(hs[i].log_posterior, f.log_posterior - std::log(kept), 1e-10);
     }
     if (by_ratio) {  // the best one dropped was below the ratio
@@ -665,14 +932,14 @@ void expectPrunedToBest(const MapperSettings& settings, bool by_ratio) {
 }
 
 TEST(MapperRules, PruningKeepsAtMostKTheBest) {
-  MapperSettings s = defaultMapperSettings();
+  MapperSettings s = exactSensing();
   s.prune_ratio = 0.0;
   s.max_hypotheses = 4;
   expectPrunedToBest(s, false);
 }
 
 TEST(MapperRules, PruningDropsBelowTheRatioOfTheBest) {
-  MapperSettings s = exhaustive(defaultMapperSettings());
+  MapperSettings s = exhaustive(exactSensing());
   s.prune_ratio = 1e-2;
   expectPrunedToBest(s, true);
 }
@@ -680,7 +947,7 @@ TEST(MapperRules, PruningDropsBelowTheRatioOfTheBest) {
 TEST(MapperRules, SameInputSameHypotheses) {
   const Tour tour = sparseExitTour();
   const LogLrs lrs = noisyEvidence(tour, 31);
-  const MapperSettings s = defaultMapperSettings();
+  const MapperSettings s = exactSensing();
   const PairEvidence e1 = toEvidence(lrs, s.max_log_lr), e2 = toEvidence(lrs, s.max_log_lr);
   Mapper a(s, e1), b(s, e2);
   for (const Arrival& x : tour.arrivals) {
@@ -690,7 +957,7 @@ TEST(MapperRules, SameInputSameHypotheses) {
     for (std::size_t i = 0; i < a.hypotheses().size(); ++i) {
       const Hypothesis &ha = a.hypotheses()[i], &hb = b.hypotheses()[i];
       EXPECT_EQ(ha.place, hb.place);
-      EXPECT_EQ(ha.rotation, hb.rotation);
+      EXPECT_EQ(ha.code, hb.code);
       EXPECT_EQ(ha.hash, hb.hash);
       EXPECT_EQ(std::bit_cast<std::uint64_t>(ha.log_posterior),
                 std::bit_cast<std::uint64_t>(hb.log_posterior));
