@@ -67,12 +67,17 @@ void localizeMatchers(const Scenario& scenario, RunAll& run, const Surveys& surv
       run.files.contains("dataset/trajectory.csv") ? run.files.read("dataset/trajectory.csv") : "";
   const std::vector<mapper::OdometrySample> odometry =
       parseOdometryCsv(trajectory, "dataset/trajectory.csv");
-  std::vector<const Dataset*> training;
-  for (const Dataset& d : surveys.training) training.push_back(&d);
-  const mapper::DegreePairs degrees = trainingDegrees(training);
   const mapper::MapperSettings declared = mapper::mapperSettings(scenario.mapper);
-  const mapper::MapperSettings settings = calibratedMapperSettings(declared, degrees);
-  const nlohmann::json model = mapperModelJson(declared, settings, degrees);
+  MapperTraining training;
+  for (const Dataset& d : surveys.training) {
+    const std::string file = d.source + "/trajectory.csv";
+    const std::string text = run.files.contains(file) ? run.files.read(file) : "";
+    addTrainingMine(d, text.empty() ? std::vector<mapper::OdometrySample>{}
+                                    : parseOdometryCsv(text, file),
+                    declared.departure_distance, training);
+  }
+  const mapper::MapperSettings settings = calibratedMapperSettings(declared, training);
+  const nlohmann::json model = mapperModelJson(declared, settings, training);
   run.files.add("mapper_model.json", model.dump(2) + "\n");
   run.summary["mapper_model"] = model;
   for (std::size_t m = 0; m < run.matchers.size(); ++m) {

@@ -1,5 +1,6 @@
 #include "apps/localization.hpp"
 
+#include <algorithm>
 #include <map>
 #include <sstream>
 #include <unordered_map>
@@ -84,38 +85,80 @@ void readPairStages(const std::string& text, const std::string& source,
   }
 }
 
-mapper::DegreePairs trainingDegrees(const std::vector<const Dataset*>& training) {
-  mapper::DegreePairs out;
-  for (const Dataset* d : training)
-    for (std::size_t k = 0; k < d->nodes.size() && k < d->truth.degree.size(); ++k)
-      out.emplace_back(d->truth.degree[k], d->nodes[k].degree);
-  return out;
+namespace {
+
+/// The data set's arrivals in time order (ids need not be), and the truth of each.
+std::vector<mapper::Arrival> timeOrderedArrivals(const Dataset& ds,
+                                                 const std::vector<mapper::OdometrySample>& odometry,
+                                                 double departure_distance,
+                                                 std::vector<int>& junction) {
+  std::vector<std::size_t> order(ds.stops.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return ds.stops[a].time < ds.stops[b].time;
+  });
+  std::vector<mapper::SensedStop> stops;
+  junction.clear();
+  for (const std::size_t k : order) {
+    stops.push_back(ds.stops[k]);
+    junction.push_back(k < ds.truth.junction.size() ? ds.truth.junction[k] : -1);
+  }
+  try {
+    return mapper::arrivalsFromOdometry(stops, odometry, departure_distance);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(ds.source + ": " + e.what());
+  }
+}
+
+/// The shortest loop a drift is learnt from [m]: a junction seen again right away says
+/// nothing of the odometry.
+constexpr double kMinLoopPath = 10.0;
+
+}  // namespace
+
+void addTrainingMine(const Dataset& mine, const std::vector<mapper::OdometrySample>& odometry,
+                     double departure_distance, MapperTraining& out) {
+  for (std::size_t k = 0; k < mine.nodes.size() && k < mine.truth.degree.size(); ++k)
+    out.degrees.emplace_back(mine.truth.degree[k], mine.nodes[k].degree);
+  if (mine.stops.size() != mine.nodes.size() || mine.nodes.empty()) return;
+  std::vector<int> junction;
+  const std::vector<mapper::Arrival> arrivals =
+      timeOrderedArrivals(mine, odometry, departure_distance, junction);
+  for (const mapper::LoopSample& l : mapper::loopSamples(arrivals, junction))
+    out.loops.push_back(l);
 }
 
 mapper::MapperSettings calibratedMapperSettings(mapper::MapperSettings settings,
-                                                const mapper::DegreePairs& training) {
+                                                const MapperTraining& training) {
   const mapper::SensingModel learnt =
-      mapper::calibrateSensing(training, settings.sensing.max_errors);
+      mapper::calibrateSensing(training.degrees, settings.sensing.max_errors);
   mapper::SensingModel& s = settings.sensing;
   if (s.hidden_exit_rate < 0.0) s.hidden_exit_rate = learnt.hidden_exit_rate;
   if (s.phantom_exit_rate < 0.0) s.phantom_exit_rate = learnt.phantom_exit_rate;
+  if (settings.loop_sigma_rel < 0.0)
+    settings.loop_sigma_rel = mapper::calibrateLoopDrift(training.loops, kMinLoopPath);
   return settings;
 }
 
 nlohmann::json mapperModelJson(const mapper::MapperSettings& declared,
                                const mapper::MapperSettings& calibrated,
-                               const mapper::DegreePairs& training) {
+                               const MapperTraining& training) {
   const auto from = [](double declared_rate) {
     return declared_rate < 0.0 ? "training mines" : "scenario";
   };
+  int loops = 0;
+  for (const mapper::LoopSample& l : training.loops) loops += l.path >= kMinLoopPath;
   return {{"format", "mineloop.mapper_model/1"},
           {"hidden_exit_rate", calibrated.sensing.hidden_exit_rate},
           {"hidden_exit_rate_from", from(declared.sensing.hidden_exit_rate)},
           {"phantom_exit_rate", calibrated.sensing.phantom_exit_rate},
           {"phantom_exit_rate_from", from(declared.sensing.phantom_exit_rate)},
           {"max_sensing_errors", calibrated.sensing.max_errors},
-          {"training_observations", training.size()},
-          {"training_degree_confusion", results::degreeConfusionJson(training)}};
+          {"loop_sigma_rel", calibrated.loop_sigma_rel},
+          {"loop_sigma_rel_from", from(declared.loop_sigma_rel)},
+          {"training_observations", training.degrees.size()},
+          {"training_loops", loops},
+          {"training_degree_confusion", results::degreeConfusionJson(training.degrees)}};
 }
 
 mapper::MapperSettings settingsFromMapperModel(mapper::MapperSettings settings,
@@ -125,9 +168,10 @@ mapper::MapperSettings settingsFromMapperModel(mapper::MapperSettings settings,
   if (s.hidden_exit_rate < 0.0) s.hidden_exit_rate = jsonNumber(model, "hidden_exit_rate", source);
   if (s.phantom_exit_rate < 0.0)
     s.phantom_exit_rate = jsonNumber(model, "phantom_exit_rate", source);
-  for (const double r : {s.hidden_exit_rate, s.phantom_exit_rate})
-    if (!(r >= 0.0 && r <= 0.5))
-      throw InputError(source + ": a sensing rate must be in [0, 0.5]");
+  if (settings.loop_sigma_rel < 0.0)
+    settings.loop_sigma_rel = jsonNumber(model, "loop_sigma_rel", source);
+  for (const double r : {s.hidden_exit_rate, s.phantom_exit_rate, settings.loop_sigma_rel})
+    if (!(r >= 0.0 && r <= 1.0)) throw InputError(source + ": a rate must be in [0, 1]");
   return settings;
 }
 
@@ -141,24 +185,9 @@ Localization localizeDataset(const Dataset& ds, const std::vector<mapper::Odomet
                      "corridor), arrival_heading_rad and odom_local in every observation");
   if (ds.truth.junction.size() != ds.nodes.size())
     throw InputError(ds.source + ": no truth.junction to grade the map against");
-  // Arrival order is time order (ids need not be).
-  std::vector<std::size_t> order(ds.stops.size());
-  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return ds.stops[a].time < ds.stops[b].time;
-  });
-  std::vector<mapper::SensedStop> stops;
   std::vector<int> junction;
-  for (const std::size_t k : order) {
-    stops.push_back(ds.stops[k]);
-    junction.push_back(ds.truth.junction[k]);
-  }
-  std::vector<mapper::Arrival> arrivals;
-  try {
-    arrivals = mapper::arrivalsFromOdometry(stops, odometry, settings.departure_distance);
-  } catch (const std::invalid_argument& e) {
-    throw InputError(ds.source + ": " + e.what());
-  }
+  const std::vector<mapper::Arrival> arrivals =
+      timeOrderedArrivals(ds, odometry, settings.departure_distance, junction);
   std::unordered_map<int, int> degree_of;
   for (const mapper::Arrival& a : arrivals) degree_of[a.id] = a.degree;
   Localization out;
@@ -224,11 +253,12 @@ LocalizeCommand runLocalizeCommand(const std::filesystem::path& run_dir, const s
   const std::filesystem::path traj = run_dir / "dataset" / "trajectory.csv";
   const std::filesystem::path model_path = run_dir / "mapper_model.json";
   mapper::MapperSettings settings = mapper::mapperSettings(sc.mapper);
-  if (settings.sensing.hidden_exit_rate < 0.0 || settings.sensing.phantom_exit_rate < 0.0) {
+  if (settings.sensing.hidden_exit_rate < 0.0 || settings.sensing.phantom_exit_rate < 0.0 ||
+      settings.loop_sigma_rel < 0.0) {
     if (!std::filesystem::exists(model_path))
       throw InputError(model_path.string() +
-                       ": missing (a run before the sensing model): run it again, or set "
-                       "mapper.hidden_exit_rate and mapper.phantom_exit_rate");
+                       ": missing (a run before the mapper was calibrated): run it again, or "
+                       "set mapper.hidden_exit_rate, phantom_exit_rate and loop_sigma_rel");
     settings = settingsFromMapperModel(
         settings, parseJson(readFile(model_path), model_path.string()), model_path.string());
   }

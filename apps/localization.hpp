@@ -9,6 +9,7 @@
 
 #include "apps/dataset.hpp"
 #include "mapper/arrival.hpp"
+#include "mapper/geometry.hpp"
 #include "mapper/input_json.hpp"
 #include "mapper/settings.hpp"
 #include "matcher/calibration.hpp"
@@ -36,20 +37,28 @@ struct Localization {
   nlohmann::json timing;        ///< timing_s
 };
 
-/// The (true, detected) degree of every observation of the training mines: what the mapper's
-/// sensing model learns from (training only; the test mine's truth is never read here).
-mapper::DegreePairs trainingDegrees(const std::vector<const Dataset*>& training);
+/// What the mapper learns from the training mines' labelled surveys (training only; the test
+/// mine's truth is never read here): the (true, detected) degree of every observation and the
+/// loops between consecutive visits of a junction.
+struct MapperTraining {
+  mapper::DegreePairs degrees;
+  std::vector<mapper::LoopSample> loops;
+};
 
-/// `settings` with each sensing rate the scenario left to calibration (negative) learnt from
-/// `training` (mapper::calibrateSensing).
+/// One training mine's share (its odometry from its trajectory.csv).
+void addTrainingMine(const Dataset& mine, const std::vector<mapper::OdometrySample>& odometry,
+                     double departure_distance, MapperTraining& out);
+
+/// `settings` with each rate the scenario left to calibration (negative) learnt from
+/// `training` (mapper::calibrateSensing, mapper::calibrateLoopDrift).
 mapper::MapperSettings calibratedMapperSettings(mapper::MapperSettings settings,
-                                                const mapper::DegreePairs& training);
+                                                const MapperTraining& training);
 
-/// mapper_model.json (format mineloop.mapper_model/1): the sensing rates the mapper ran with,
-/// where they came from, and the training mines' degree confusion they were learnt from.
+/// mapper_model.json (format mineloop.mapper_model/1): the rates the mapper ran with, where
+/// they came from, and the training mines' degree confusion and loops they were learnt from.
 nlohmann::json mapperModelJson(const mapper::MapperSettings& declared,
                                const mapper::MapperSettings& calibrated,
-                               const mapper::DegreePairs& training);
+                               const MapperTraining& training);
 
 /// The rates of a mapper_model.json into `settings` where the scenario left them to
 /// calibration; InputError naming `source` and the key.

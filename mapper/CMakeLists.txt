@@ -5,6 +5,7 @@ add_library(mineloop_mapper
   arrival.cpp     # arrivals from the sensed stops and the odometry
   evidence.cpp    # the matcher's pairs as log likelihood ratios
   sensing.cpp     # hidden and phantom exits: explanations of what an arrival saw
+  geometry.cpp    # the loop residual of a place seen again
   hypothesis.cpp  # one map hypothesis: branches and their factors
   mapper.cpp      # expand, weigh, normalise, prune
   input_json.cpp  # the whole input as one JSON document (mapper_input.json)

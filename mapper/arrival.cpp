@@ -112,6 +112,7 @@ std::vector<Arrival> arrivalsFromOdometry(std::vector<SensedStop> stops,
       }
     }
     a.odometer = odometer;
+    a.position = nodeInOdom(s);
     out.push_back(std::move(a));
   }
   return out;

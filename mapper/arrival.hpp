@@ -23,6 +23,9 @@ struct Arrival {
   double turn = std::numeric_limits<double>::quiet_NaN();    ///< [rad] arrival heading minus
                                                              ///< departure heading, wrapped
   double odometer = 0.0;  ///< [m] odometry path length from the start to this arrival
+  /// [m] the detected node in the odometry frame (NaN when unknown: no geometry term).
+  Eigen::Vector2d position{std::numeric_limits<double>::quiet_NaN(),
+                           std::numeric_limits<double>::quiet_NaN()};
 };
 
 /// One observation as the survey (or a robot) records it: what `arrivalsFromOdometry` needs.

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "mapper/evidence.hpp"
+#include "mapper/geometry.hpp"
 #include "mapper/settings.hpp"
 
 namespace mineloop::mapper {
@@ -125,6 +126,7 @@ std::vector<Branch> branches(const Hypothesis& h, const std::vector<Arrival>& ar
       b.log_sensing = e.log_probability;
       b.log_matcher = log_matcher;
       b.log_heading = headingTerm(place, a, ids, settings);
+      b.log_geometry = logLoopRatio(place.position, place.odometer, a, settings);
       out.push_back(b);
     }
   }
@@ -154,6 +156,7 @@ Hypothesis extend(const Hypothesis& h, const std::vector<Arrival>& arrivals, std
   Place& place = out.places[b.place];
   for (int k = 0; k < a.degree; ++k) place.headings[ids[k]] = a.headings[k];
   place.odometer = a.odometer;
+  place.position = a.position;
   place.members.push_back(static_cast<int>(t));
   out.place.push_back(b.place);
   out.code.push_back(b.code);

@@ -32,6 +32,7 @@ struct Place {
   std::vector<int> members;      ///< arrival indices, in order
   std::vector<double> headings;  ///< [rad] odometry frame, per corridor id, when last seen
   double odometer = 0.0;         ///< [m] at the latest arrival
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();  ///< [m] odometry frame, latest arrival
   std::vector<Link> links;       ///< per corridor id
   int degree() const { return static_cast<int>(order.size()); }
 };
@@ -54,9 +55,9 @@ struct Branch {
   int place = -1;  ///< == places.size(): a new place
   int code = 0;  ///< Explanation::code
   double log_prior = 0.0, log_sensing = 0.0, log_matcher = 0.0, log_odometry = 0.0,
-         log_heading = 0.0;
+         log_heading = 0.0, log_geometry = 0.0;
   double logFactor() const {
-    return log_prior + log_sensing + log_matcher + log_odometry + log_heading;
+    return log_prior + log_sensing + log_matcher + log_odometry + log_heading + log_geometry;
   }
 };
 

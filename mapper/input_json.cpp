@@ -29,7 +29,8 @@ nlohmann::json mapperInputJson(const MapperInput& in) {
                         {"previous_exit", a.previous_exit},
                         {"length_m", numberOrNull(a.length)},
                         {"turn_rad", numberOrNull(a.turn)},
-                        {"odometer_m", a.odometer}});
+                        {"odometer_m", a.odometer},
+                        {"position_m", {numberOrNull(a.position.x()), numberOrNull(a.position.y())}}});
   nlohmann::json evidence = nlohmann::json::array();
   for (const auto& [i, j, lr] : in.evidence.entries()) evidence.push_back({i, j, lr});
   return {{"format", "mineloop.mapper_input/1"},
@@ -66,6 +67,14 @@ MapperInput mapperInputFromJson(const nlohmann::json& j, const std::string& sour
     r.length = numberOrNan(a, "length_m", where);
     r.turn = numberOrNan(a, "turn_rad", where);
     r.odometer = jsonNumber(a, "odometer_m", where);
+    if (a.contains("position_m")) {  // absent in inputs written before the geometry term
+      const nlohmann::json& xy = a["position_m"];
+      if (!xy.is_array() || xy.size() != 2)
+        throw InputError(where + ": \"position_m\" is not a list of two numbers or nulls");
+      for (int c = 0; c < 2; ++c)
+        if (xy[c].is_number()) r.position[c] = xy[c].get<double>();
+        else if (!xy[c].is_null()) throw InputError(where + ": \"position_m\" has a non-number");
+    }
     in.arrivals.push_back(std::move(r));
   }
   const nlohmann::json& evidence = jsonField(j, "evidence", source);

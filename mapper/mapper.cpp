@@ -56,8 +56,9 @@ bool betterHypothesis(const Hypothesis& a, const Hypothesis& b) {
 
 Mapper::Mapper(const MapperSettings& settings, const PairEvidence& evidence)
     : settings_(settings), evidence_(&evidence), hypotheses_(1) {
-  if (settings.sensing.hidden_exit_rate < 0.0 || settings.sensing.phantom_exit_rate < 0.0)
-    throw std::invalid_argument("mapper: the sensing model's rates are not calibrated");
+  if (settings.sensing.hidden_exit_rate < 0.0 || settings.sensing.phantom_exit_rate < 0.0 ||
+      settings.loop_sigma_rel < 0.0)
+    throw std::invalid_argument("mapper: the sensing or loop drift rates are not calibrated");
 }
 
 namespace {
@@ -104,7 +105,7 @@ StepReport Mapper::add(const Arrival& arrival) {
   }
   rep.expanded = static_cast<int>(hypotheses_.size());
   rep.branches = static_cast<int>(cands.size());
-  // Pruning needs only the ratios, so it runs before any child is built (eq. 6).
+  // Pruning needs only the ratios, so it runs before any child is built.
   double best = -std::numeric_limits<double>::infinity();
   for (const Candidate& c : cands) best = std::max(best, c.log_weight);
   if (settings_.prune_ratio > 0.0) {

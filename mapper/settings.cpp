@@ -28,6 +28,16 @@ const std::vector<matcher::ParamDecl>& mapperParams() {
        "Growth of that error per 100 m of odometry path since the place was last seen"},
       {"departure_distance", T::kFloat, "m", 3.0, 0.1, 100,
        "The departure heading from a stop is the direction to the odometry this far out"},
+      {"loop_sigma_min", T::kFloat, "m", 1.0, 1e-3, 1e3,
+       "Error of a loop's residual (the arrival's odometry position against its place's last "
+       "visit): max(this, loop_sigma_rel x the path since)"},
+      {"loop_sigma_rel", T::kFloat, "", kCalibratedRate, kCalibratedRate, 1,
+       "Odometry drift per metre of path of that residual (0: no geometry term); -1: learnt "
+       "on the training mines' surveys"},
+      {"loop_range", T::kFloat, "m", 200, 1, 1e6,
+       "A loop closed at a wrong place has a residual a priori uniform in a disc of this radius"},
+      {"loop_outlier", T::kFloat, "", 1e-3, 0, 1,
+       "Share of loop residuals beyond the noise model (a slip, a detection far off)"},
       {"hidden_exit_rate", T::kFloat, "", kCalibratedRate, kCalibratedRate, 0.5,
        "P(a corridor of a place is not seen at an arrival: a curtain, a machine, a miss); "
        "-1: learnt on the training mines' surveys"},
@@ -54,6 +64,10 @@ MapperSettings mapperSettings(const matcher::ParamValues& v) {
   s.heading_sigma = v.get("heading_sigma_deg") * deg;
   s.heading_drift = v.get("heading_drift_deg") * deg;
   s.departure_distance = v.get("departure_distance");
+  s.loop_sigma_min = v.get("loop_sigma_min");
+  s.loop_sigma_rel = v.get("loop_sigma_rel");
+  s.loop_range = v.get("loop_range");
+  s.loop_outlier = v.get("loop_outlier");
   s.sensing.hidden_exit_rate = v.get("hidden_exit_rate");
   s.sensing.phantom_exit_rate = v.get("phantom_exit_rate");
   s.sensing.max_errors = v.getInt("max_sensing_errors");

@@ -21,6 +21,12 @@ struct MapperSettings {
   double heading_sigma = 0;       ///< [rad] heading error of a place re-observed; 0: off
   double heading_drift = 0;       ///< [rad per 100 m] growth of it with the path between
   double departure_distance = 0;  ///< [m] the departure heading is taken this far out
+  /// Eq. 6, the loop residual of a place seen again: [m] its error is max(min, rel x the
+  /// odometry path since the place was last seen); 0 rel: no geometry term.
+  double loop_sigma_min = 0;
+  double loop_sigma_rel = 0;   ///< [1] negative: learnt on the training mines
+  double loop_range = 0;       ///< [m] a wrong place's residual, a priori uniform in a disc
+  double loop_outlier = 0;     ///< [1] share of residuals beyond the noise model
   /// Hidden and phantom exits (eq. 1). A negative rate is not calibrated yet: the caller
   /// sets it from the training mines (calibrateSensing) before the mapper runs.
   SensingModel sensing;

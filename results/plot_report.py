@@ -66,6 +66,8 @@ def load_summary(path):
     for k in ["degree_accuracy", "position_error_median_m", "radius_error_median_m",
               "coverage_min"]:
         out[k] = float(pl.get(s, path, ["detection", k], float))
+    # Detected against true degree (absent in summaries written before it was reported).
+    out["degree_confusion"] = s.get("detection", {}).get("degree_confusion", [])
     out["pairs_files"] = {}
     for p in ("held_out", "in_sample"):
         block = s.get(p)
@@ -910,6 +912,16 @@ def write_report(data, figs):
         f"{paper[-1][0]} incorrect and {paper[-1][1]} of {paper[0][1]} correct pairs "
         f"(Bruceton mine, {paper[0][0] + paper[0][1]} ordered pairs).")
     L.append("")
+    if s["degree_confusion"]:
+        L.append("## Detected against true degree (observations)")
+        L.append("")
+        seen = sorted({r["detected_degree"] for r in s["degree_confusion"]})
+        true = sorted({r["true_degree"] for r in s["degree_confusion"]})
+        count = {(r["true_degree"], r["detected_degree"]): r["observations"]
+                 for r in s["degree_confusion"]}
+        L.append(md_table(["true \\ detected"] + [str(d) for d in seen],
+                          [[str(t)] + [count.get((t, d), 0) for d in seen] for t in true]))
+        L.append("")
     L.append("## Pairs remaining after each stage (Table 1)")
     L.append("")
     rows = []

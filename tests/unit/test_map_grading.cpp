@@ -33,6 +33,7 @@ mapper::MapperSettings settings(int k) {
   mapper::MapperSettings s = mapper::defaultMapperSettings();
   s.sensing.hidden_exit_rate = 0.0;  // exact sensing
   s.sensing.phantom_exit_rate = 0.0;
+  s.loop_sigma_rel = 0.0;  // no geometry term
   s.max_hypotheses = k;
   s.prune_ratio = 0.0;
   s.heading_sigma = 0.0;

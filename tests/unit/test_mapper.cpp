@@ -18,6 +18,7 @@
 #include "common/rng.hpp"
 #include "mapper/arrival.hpp"
 #include "mapper/evidence.hpp"
+#include "mapper/geometry.hpp"
 #include "mapper/mapper.hpp"
 #include "mapper/sensing.hpp"
 #include "mapper/settings.hpp"
@@ -43,6 +44,7 @@ MapperSettings exactSensing() {
   MapperSettings s = defaultMapperSettings();
   s.sensing.hidden_exit_rate = 0.0;
   s.sensing.phantom_exit_rate = 0.0;
+  s.loop_sigma_rel = 0.0;  // no geometry term
   return s;
 }
 
@@ -118,6 +120,8 @@ Tour drive(const Lattice& m, int came_from, const std::vector<int>& route) {
       odometer += a.length;
     }
     a.odometer = odometer;
+    // The odometry position drifts slowly (about 1 m per 100 m) from the lattice position.
+    a.position = m.at(j) + odometer * 0.01 * Eigen::Vector2d(std::cos(0.7 * td), std::sin(1.3 * td));
     tour.arrivals.push_back(a);
     tour.junction.push_back(j);
     tour.dirs.push_back(dirs);
@@ -225,6 +229,7 @@ class Oracle {
     std::vector<int> order;        // ids, counter-clockwise
     std::vector<double> heading;   // per id, when last seen
     double odometer = 0.0;         // at the latest arrival
+    Eigen::Vector2d position = Eigen::Vector2d::Zero();  // at the latest arrival
   };
   struct State {
     std::vector<int> place, code;
@@ -314,6 +319,7 @@ class Oracle {
                            matcher(s, p);
         if (again->to.place >= 0) next.log_weight += odometry(*again, a);
         if (s_.heading_sigma > 0.0) next.log_weight += heading(s, p, w);
+        if (s_.loop_sigma_rel > 0.0) next.log_weight += loop(s.places[p], a);
         grow(next);
       }
   }
@@ -357,6 +363,7 @@ class Oracle {
     }
     for (int k = 0; k < a.degree; ++k) place.heading[ids[k]] = a.headings[k];
     place.odometer = a.odometer;
+    place.position = a.position;
     s.place.push_back(p);
     s.code.push_back(is_new ? 0 : way->code);
     s.last = ids;
@@ -383,6 +390,16 @@ class Oracle {
     const double sigma = std::max(s_.length_sigma_min, s_.length_sigma_rel * c.length);
     return logNormal(a.length - c.length, sigma) + logNormal(wrap(a.turn - c.turn), s_.turn_sigma) +
            std::log(s_.length_range) + std::log(2.0 * kPi);
+  }
+
+  /// Eq. 6: the loop closed, the odometry position against the place's last visit: a 2D
+  /// normal mixed with the outliers' uniform disc, against that disc.
+  double loop(const PlaceState& place, const Arrival& a) const {
+    const double sigma = std::max(s_.loop_sigma_min, s_.loop_sigma_rel * (a.odometer - place.odometer));
+    const double r = (a.position - place.position).norm();
+    const double normal = std::exp(-0.5 * r * r / (sigma * sigma)) / (2.0 * kPi * sigma * sigma);
+    const double disc = 1.0 / (kPi * s_.loop_range * s_.loop_range);
+    return std::log((1.0 - s_.loop_outlier) * normal / disc + s_.loop_outlier);
   }
 
   /// Eq. 5: the root mean square heading difference over the corridors the place had, each
@@ -429,6 +446,17 @@ Tour twoByTwoTour() {
   return drive(m, j(0, 1),
                {j(0, 0), j(1, 0), j(1, 1), j(0, 1), j(0, 0), j(1, 0), j(2, 0), j(2, 1), j(1, 1),
                 j(1, 2), j(0, 2), j(0, 1), j(1, 1), j(1, 0)});
+}
+
+/// 2 x 2 pillars all alike: every corridor 40 m long, so that a corridor's odometry cannot tell
+/// one junction from another of its degree. The tour snakes through every junction once and
+/// comes back to one (the east junction of the middle row) along another corridor.
+Tour uniformTwoByTwoTour() {
+  const Lattice m{{0.0, 40.0, 80.0}, {0.0, 40.0, 80.0}};
+  auto j = [&](int c, int r) { return m.id(c, r); };
+  return drive(m, j(0, 1),
+               {j(0, 2), j(1, 2), j(2, 2), j(2, 1), j(1, 1), j(0, 1), j(0, 0), j(1, 0), j(2, 0),
+                j(2, 1)});
 }
 
 /// The 1 x 2 tour with every third corridor left by unsensed: far fewer edges constrain the
@@ -599,6 +627,14 @@ TEST(MapperOracle, OnePillarPairExactPosteriorWithAPhantomExit) {
   expectMatchesOracle(tour, noisyEvidence(tour, 14), exhaustive(withSensing(exactSensing())));
 }
 
+TEST(MapperOracle, TwoByTwoExactPosteriorWithTheLoopGeometry) {
+  const Tour tour = hiddenExitTour();
+  MapperSettings s = exhaustive(withSensing(exactSensing()));
+  s.loop_sigma_rel = 0.05;
+  s.loop_sigma_min = 2.0;
+  expectMatchesOracle(tour, noisyEvidence(tour, 26), s);
+}
+
 TEST(MapperOracle, WithExactSensingEachFaultContradictsTheTruth) {
   // With exact sensing each fault contradicts the true map: no live map has its partition.
   for (const Tour& tour : {hiddenExitTour(), grownPlaceTour(), phantomExitTour()}) {
@@ -762,7 +798,9 @@ TEST(MapperRules, ADegreeMismatchMergesAtItsSensingCost) {
   for (const Hypothesis& h : m.hypotheses()) {
     const double want = h.place[1] == 1 ? s.new_place_prior : (1.0 - s.new_place_prior) / 12.0;
     EXPECT_NEAR(std::exp(h.log_posterior), want, 1e-12);
-    if (h.place[1] == 0) EXPECT_EQ(h.places[0].degree(), 4);  // the place grew
+    if (h.place[1] == 0) {
+      EXPECT_EQ(h.places[0].degree(), 4);  // the place grew
+    }
   }
   // A third arrival of degree 3 at a grown place: one corridor hidden, at the sensing cost.
   const double h = s.sensing.hidden_exit_rate, f = s.sensing.phantom_exit_rate;
@@ -798,7 +836,9 @@ TEST(MapperSensing, ExplanationsSumToTheSeenDegree) {
           pos.push_back(static_cast<int>(std::find(after.begin(), after.end(), id) - after.begin()));
         int descents = 0;
         for (int k = 0; k < d; ++k) descents += pos[(k + 1) % d] < pos[k];
-        if (d >= 2) EXPECT_EQ(descents, 1) << "n " << n << " d " << d;
+        if (d >= 2) {
+          EXPECT_EQ(descents, 1) << "n " << n << " d " << d;
+        }
       }
       const double want = std::exp(logSeenDegree(n, d, m));
       EXPECT_NEAR(sum, want, 1e-12) << "n " << n << " d " << d;
@@ -826,6 +866,50 @@ TEST(MapperSensing, CalibrationCountsHiddenAndPhantomExits) {
 TEST(MapperSensing, UncalibratedRatesAreRefused) {
   const PairEvidence evidence;
   EXPECT_THROW(Mapper(defaultMapperSettings(), evidence), std::invalid_argument);
+}
+
+TEST(MapperGeometry, TheLoopResidualRejectsAnAliasedQuotient) {
+  // No matcher, pillars all alike: the corridors' odometry and headings leave maps that merge
+  // two junctions of one degree (an aliased quotient of the grid) within a factor of 100 of the
+  // true map. The loops those merges close do not close in the odometry frame.
+  const Tour tour = uniformTwoByTwoTour();
+  const std::vector<int> truth = truthMap(tour, tour.arrivals.size()).first;
+  const PairEvidence none;
+  const auto final = [&](const MapperSettings& s) {
+    Mapper m(s, none);
+    for (const Arrival& a : tour.arrivals) m.add(a);
+    std::pair<double, double> out{0.0, 0.0};  // (the truth's posterior, the best quotient's)
+    for (const Hypothesis& h : m.hypotheses()) {
+      bool quotient = false;  // two junctions in one place
+      for (std::size_t t = 0; t < h.place.size(); ++t)
+        for (std::size_t u = 0; u < t; ++u)
+          quotient |= h.place[t] == h.place[u] && tour.junction[t] != tour.junction[u];
+      if (h.place == truth) out.first += std::exp(h.log_posterior);
+      if (quotient) out.second = std::max(out.second, std::exp(h.log_posterior));
+    }
+    return out;
+  };
+  MapperSettings s = exhaustive(exactSensing());
+  const auto [truth_without, quotient_without] = final(s);
+  EXPECT_GT(quotient_without, 1e-2 * truth_without);
+  s.loop_sigma_rel = 0.02;
+  const auto [truth_with, quotient_with] = final(s);
+  EXPECT_GT(truth_with, 0.99);
+  EXPECT_LT(quotient_with, 1e-6 * truth_with);
+}
+
+TEST(MapperGeometry, LoopDriftIsLearntFromConsecutiveVisits) {
+  std::vector<Arrival> as(4);
+  const std::vector<int> junction = {7, 8, 7, 7};
+  const double odometer[] = {0, 30, 100, 102}, x[] = {0, 30, 3, 3.2};
+  for (int k = 0; k < 4; ++k) as[k].odometer = odometer[k], as[k].position = {x[k], 0.0};
+  const std::vector<LoopSample> loops = loopSamples(as, junction);
+  ASSERT_EQ(loops.size(), 2u);
+  EXPECT_NEAR(loops[0].residual, 3.0, 1e-12);
+  EXPECT_NEAR(loops[0].path, 100.0, 1e-12);
+  // The 2 m loop is too short to learn from: rel^2 = (3 / 100)^2 / 2.
+  EXPECT_NEAR(calibrateLoopDrift(loops, 10.0), 0.03 / std::sqrt(2.0), 1e-12);
+  EXPECT_EQ(calibrateLoopDrift({}, 10.0), 0.0);
 }
 
 TEST(MapperRules, APerfectMatcherPutsTheTruthOnTop) {
