@@ -164,14 +164,15 @@ nlohmann::json mapperModelJson(const mapper::MapperSettings& declared,
 mapper::MapperSettings settingsFromMapperModel(mapper::MapperSettings settings,
                                                const nlohmann::json& model,
                                                const std::string& source) {
-  mapper::SensingModel& s = settings.sensing;
-  if (s.hidden_exit_rate < 0.0) s.hidden_exit_rate = jsonNumber(model, "hidden_exit_rate", source);
-  if (s.phantom_exit_rate < 0.0)
-    s.phantom_exit_rate = jsonNumber(model, "phantom_exit_rate", source);
-  if (settings.loop_sigma_rel < 0.0)
-    settings.loop_sigma_rel = jsonNumber(model, "loop_sigma_rel", source);
-  for (const double r : {s.hidden_exit_rate, s.phantom_exit_rate, settings.loop_sigma_rel})
-    if (!(r >= 0.0 && r <= 1.0)) throw InputError(source + ": a rate must be in [0, 1]");
+  const auto fill = [&](double& rate, const char* key) {
+    if (rate >= 0.0 || !model.contains(key)) return;
+    rate = jsonNumber(model, key, source);
+    if (!(rate >= 0.0 && rate <= 1.0))
+      throw InputError(source + ": \"" + key + "\" must be in [0, 1]");
+  };
+  fill(settings.sensing.hidden_exit_rate, "hidden_exit_rate");
+  fill(settings.sensing.phantom_exit_rate, "phantom_exit_rate");
+  fill(settings.loop_sigma_rel, "loop_sigma_rel");
   return settings;
 }
 
@@ -233,6 +234,36 @@ void readMatcherPairs(const std::filesystem::path& run_dir, const nlohmann::json
   readPairStages(readFile(pairs_path), pairs_path.string(), m->stages(), pairs);
 }
 
+bool uncalibrated(const mapper::MapperSettings& s) {
+  return s.sensing.hidden_exit_rate < 0.0 || s.sensing.phantom_exit_rate < 0.0 ||
+         s.loop_sigma_rel < 0.0;
+}
+
+/// The rates a run's mapper ran with: its mapper_model.json, and for a rate it lacks (a run
+/// made before that rate was learnt) the run's training mines (training/*/dataset) again.
+mapper::MapperSettings runMapperSettings(const std::filesystem::path& run_dir,
+                                         mapper::MapperSettings settings) {
+  if (!uncalibrated(settings)) return settings;
+  const std::filesystem::path model_path = run_dir / "mapper_model.json";
+  if (std::filesystem::exists(model_path))
+    settings = settingsFromMapperModel(
+        settings, parseJson(readFile(model_path), model_path.string()), model_path.string());
+  if (!uncalibrated(settings) || !std::filesystem::is_directory(run_dir / "training"))
+    return settings;
+  std::vector<std::filesystem::path> mines;
+  for (const auto& e : std::filesystem::directory_iterator(run_dir / "training"))
+    if (e.is_directory()) mines.push_back(e.path());
+  std::sort(mines.begin(), mines.end());
+  MapperTraining training;
+  for (const std::filesystem::path& mine : mines) {
+    const Dataset ds = loadDataset(mine / "dataset", false, true);
+    const std::filesystem::path traj = mine / "dataset" / "trajectory.csv";
+    addTrainingMine(ds, parseOdometryCsv(readFile(traj), traj.string()),
+                    settings.departure_distance, training);
+  }
+  return calibratedMapperSettings(settings, training);
+}
+
 }  // namespace
 
 LocalizeCommand runLocalizeCommand(const std::filesystem::path& run_dir, const std::string& name,
@@ -251,17 +282,8 @@ LocalizeCommand runLocalizeCommand(const std::filesystem::path& run_dir, const s
   matcher::Calibration calibration;
   if (out.matcher != kNoMatcher) readMatcherPairs(run_dir, summary, out.matcher, ds, pairs, calibration);
   const std::filesystem::path traj = run_dir / "dataset" / "trajectory.csv";
-  const std::filesystem::path model_path = run_dir / "mapper_model.json";
-  mapper::MapperSettings settings = mapper::mapperSettings(sc.mapper);
-  if (settings.sensing.hidden_exit_rate < 0.0 || settings.sensing.phantom_exit_rate < 0.0 ||
-      settings.loop_sigma_rel < 0.0) {
-    if (!std::filesystem::exists(model_path))
-      throw InputError(model_path.string() +
-                       ": missing (a run before the mapper was calibrated): run it again, or "
-                       "set mapper.hidden_exit_rate, phantom_exit_rate and loop_sigma_rel");
-    settings = settingsFromMapperModel(
-        settings, parseJson(readFile(model_path), model_path.string()), model_path.string());
-  }
+  const mapper::MapperSettings settings =
+      runMapperSettings(run_dir, mapper::mapperSettings(sc.mapper));
   out.result = localizeDataset(ds, parseOdometryCsv(readFile(traj), traj.string()), pairs,
                                calibration, settings);
   return out;

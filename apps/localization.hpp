@@ -61,7 +61,7 @@ nlohmann::json mapperModelJson(const mapper::MapperSettings& declared,
                                const MapperTraining& training);
 
 /// The rates of a mapper_model.json into `settings` where the scenario left them to
-/// calibration; InputError naming `source` and the key.
+/// calibration and the model has them; InputError naming `source` and the key.
 mapper::MapperSettings settingsFromMapperModel(mapper::MapperSettings settings,
                                                const nlohmann::json& model,
                                                const std::string& source);
