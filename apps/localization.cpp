@@ -204,6 +204,9 @@ Localization localizeDataset(const Dataset& ds, const std::vector<mapper::Odomet
   out.summary = results::localizationJson(out.grade);
   out.summary["max_hypotheses"] = settings.max_hypotheses;
   out.summary["prune_ratio"] = settings.prune_ratio;
+  out.summary["hidden_exit_rate"] = settings.sensing.hidden_exit_rate;
+  out.summary["phantom_exit_rate"] = settings.sensing.phantom_exit_rate;
+  out.summary["loop_sigma_rel"] = settings.loop_sigma_rel;
   out.timing = results::localizationTimingJson(out.seconds);
   return out;
 }
@@ -265,6 +268,66 @@ mapper::MapperSettings runMapperSettings(const std::filesystem::path& run_dir,
 }
 
 }  // namespace
+
+namespace {
+
+/// The training score files: each named file, and the mine_*.csv of each directory, sorted.
+std::vector<std::filesystem::path> trainingScoreFiles(const std::vector<std::string>& given) {
+  std::vector<std::filesystem::path> out;
+  for (const std::string& g : given) {
+    if (!std::filesystem::is_directory(g)) {
+      out.emplace_back(g);
+      continue;
+    }
+    std::vector<std::filesystem::path> inside;
+    for (const auto& e : std::filesystem::directory_iterator(g))
+      if (e.path().extension() == ".csv" && e.path().stem().string().rfind("mine_", 0) == 0)
+        inside.push_back(e.path());
+    if (inside.empty()) throw InputError(g + ": no mine_K.csv in the directory");
+    std::sort(inside.begin(), inside.end());
+    out.insert(out.end(), inside.begin(), inside.end());
+  }
+  return out;
+}
+
+}  // namespace
+
+OutsideLocalization localizeOutsideScores(const std::filesystem::path& run_dir, const Dataset& test,
+                                          const std::vector<matcher::PairScore>& scores,
+                                          const std::vector<std::string>& training_scores) {
+  const std::filesystem::path resolved = run_dir / "scenario.resolved.yaml";
+  const std::filesystem::path traj = run_dir / "dataset" / "trajectory.csv";
+  if (!std::filesystem::exists(resolved) || !std::filesystem::exists(traj))
+    throw InputError(run_dir.string() +
+                     ": --training-scores needs a run directory (scenario.resolved.yaml, "
+                     "dataset/trajectory.csv, training/)");
+  OutsideLocalization out;
+  std::vector<std::pair<double, bool>> labelled;  // (score, correct) of the training pairs
+  for (const std::filesystem::path& file : trainingScoreFiles(training_scores)) {
+    const std::filesystem::path mine = run_dir / "training" / file.stem() / "dataset";
+    if (!std::filesystem::is_directory(mine))
+      throw InputError(file.string() + ": \"" + file.stem().string() +
+                       "\" is no training mine of " + run_dir.string() + " (training/" +
+                       file.stem().string() + "/dataset)");
+    const Dataset ds = loadDataset(mine, true, true);
+    const results::PairTruth truth = pairTruth(ds);
+    const results::ScoresFile f = results::parseScoresCsv(readFile(file), file.string(), truth.ids);
+    std::map<int, std::size_t> position;
+    for (std::size_t k = 0; k < truth.ids.size(); ++k) position[truth.ids[k]] = k;
+    for (const matcher::PairScore& p : f.pairs)
+      labelled.emplace_back(p.score, truth.correct[position.at(p.i)][position.at(p.j)] != 0);
+  }
+  out.training_pairs = labelled.size();
+  const matcher::Calibration calibration = matcher::outsideCalibration(labelled);
+  out.calibration = matcher::calibrationJson(calibration);
+  std::vector<matcher::PairScore> pairs = scores;
+  for (matcher::PairScore& p : pairs) p.stage = std::isfinite(p.score) ? 1 : 0;
+  const Scenario sc = parseScenario(readFile(resolved), resolved.string(), {});
+  out.result = localizeDataset(test, parseOdometryCsv(readFile(traj), traj.string()), pairs,
+                               calibration,
+                               runMapperSettings(run_dir, mapper::mapperSettings(sc.mapper)));
+  return out;
+}
 
 LocalizeCommand runLocalizeCommand(const std::filesystem::path& run_dir, const std::string& name,
                                    const std::vector<std::string>& overrides) {

@@ -76,6 +76,21 @@ Localization localizeDataset(const Dataset& dataset,
                              const matcher::Calibration& calibration,
                              const mapper::MapperSettings& settings);
 
+/// The mapper on an outside program's scores of a run's test mine (`grade RUN --scores F
+/// --training-scores ...`), calibrated on the same program's scores of the run's training
+/// mines (matcher::outsideCalibration; the training mines' labels read for that only).
+struct OutsideLocalization {
+  Localization result;
+  nlohmann::json calibration;  ///< matcher::calibrationJson
+  std::size_t training_pairs = 0;
+};
+/// `training_scores`: files named after the run's training mines (mine_K.csv) or directories
+/// of such files. InputError naming the file when a name is no training mine of the run, a
+/// score file is bad, or `run_dir` is no run directory.
+OutsideLocalization localizeOutsideScores(const std::filesystem::path& run_dir, const Dataset& test,
+                                          const std::vector<matcher::PairScore>& scores,
+                                          const std::vector<std::string>& training_scores);
+
 /// The matcher name of `localize` that feeds the mapper no pairs at all: odometry, corridors
 /// and the prior alone (what a matcher adds is measured against it).
 inline constexpr const char* kNoMatcher = "none";

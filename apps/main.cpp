@@ -475,6 +475,11 @@ int main(int argc, char** argv) {
   cmd_grade->add_option("--name", grade_name, "The matcher's name in the summary")
       ->capture_default_str();
   cmd_grade->add_option("-o,--out", grade_out, "Output directory")->required();
+  std::vector<std::string> grade_training;
+  cmd_grade->add_option("--training-scores", grade_training,
+                        "The same program's scores of the run's training mines (mine_K.csv "
+                        "files or directories of them): calibrate them and run the mapper "
+                        "(DATASET is then a run directory)");
   std::string loc_dir, loc_matcher, loc_out;
   std::vector<std::string> loc_overrides;
   CLI::App* cmd_localize = app.add_subcommand(
@@ -531,11 +536,12 @@ int main(int argc, char** argv) {
     if (*cmd_grade) {
       std::string report_text;
       const mineloop::app::OutputSet files =
-          mineloop::app::runGradeCommand(grade_set, grade_scores, grade_name, &report_text);
+          mineloop::app::runGradeCommand(grade_set, grade_scores, grade_name, &report_text,
+                                         grade_training);
       files.commit(grade_out);
       mineloop::app::runPlotScript("plot_report.py", grade_out);
-      std::cout << report_text << "\nwrote " << grade_out
-                << "/{summary.json, scores.csv, report.md, figures/}\n";
+      std::cout << report_text << "\nwrote " << grade_out << "/{summary.json, scores.csv, "
+                << (grade_training.empty() ? "" : "localization.csv, ") << "report.md, figures/}\n";
       return 0;
     }
     if (*cmd_localize) {

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "apps/format.hpp"
+#include "apps/localization.hpp"
 #include "apps/report.hpp"
 #include "apps/scenario.hpp"
 #include "common/error.hpp"
@@ -333,7 +334,8 @@ OutputSet matchFiles(const MatcherRun& run, const Dataset& ds, const std::string
 }
 
 OutputSet runGradeCommand(const std::string& dataset, const std::string& scores_file,
-                          const std::string& name, std::string* report) {
+                          const std::string& name, std::string* report,
+                          const std::vector<std::string>& training_scores) {
   const Dataset ds = loadDataset(dataset, true);
   const results::PairTruth truth = pairTruth(ds);
   const results::ScoresFile scores =
@@ -346,6 +348,21 @@ OutputSet runGradeCommand(const std::string& dataset, const std::string& scores_
   entry["scores_file"] = "scores.csv";
   summary["matchers"][name]["scores"] = entry;
   OutputSet files;
+  std::string map_text;
+  if (!training_scores.empty()) {
+    const OutsideLocalization loc = localizeOutsideScores(dataset, ds, scores.pairs,
+                                                          training_scores);
+    files.add("localization.csv", loc.result.csv);
+    summary["matchers"][name]["scores"]["localization"] = loc.result.summary;
+    summary["matchers"][name]["scores"]["localization"]["file"] = "localization.csv";
+    summary["matchers"][name]["scores"]["calibration"] = loc.calibration;
+    const nlohmann::json& l = loc.result.summary;
+    map_text = std::string("; the mapper: true map ") +
+               (l["truth_on_top"].get<bool>() ? "on top" : "not on top") + ", " +
+               l["false_merges"].dump() + " false and " + l["missed_merges"].dump() +
+               " missed merges (calibrated on " + std::to_string(loc.training_pairs) +
+               " training pairs)";
+  }
   files.add("scores.csv", results::scoresCsv(scores.pairs, scores.has_transform));
   files.add("summary.json", summary.dump(2) + "\n");
   files.addAll(matcherReport({{name, "scores", g, scores.has_accepted}}));
@@ -357,6 +374,7 @@ OutputSet runGradeCommand(const std::string& dataset, const std::string& scores_
     if (scores.has_accepted)
       r << "; accepted " << g.operating_point.tp << " correct and " << g.operating_point.fp
         << " incorrect";
+    r << map_text;
     *report = r.str();
   }
   return files;

@@ -89,8 +89,13 @@ OutputSet matchFiles(const MatcherRun& run, const Dataset& dataset, const std::s
                      std::string* report, const std::filesystem::path& spool = {});
 
 /// `mineloop grade DATASET --scores FILE.csv`: an outside program's scores graded exactly
-/// like a built-in matcher's (summary.json with the same keys).
+/// like a built-in matcher's (summary.json with the same keys). With `training_scores` (the
+/// same program's scores of a run's training mines, files named after them: mine_K.csv, or
+/// directories holding such files), DATASET is that run's directory, the scores are
+/// calibrated on them and the mapper runs on the test mine's pairs (localization.csv and
+/// the "localization" key, as a built-in matcher's).
 OutputSet runGradeCommand(const std::string& dataset, const std::string& scores_file,
-                          const std::string& name, std::string* report);
+                          const std::string& name, std::string* report,
+                          const std::vector<std::string>& training_scores = {});
 
 }  // namespace mineloop::app

@@ -92,6 +92,19 @@ Calibration plattCalibration(const std::vector<std::pair<double, bool>>& scored,
   return c;
 }
 
+Calibration outsideCalibration(const std::vector<std::pair<double, bool>>& pairs) {
+  std::vector<std::pair<double, bool>> scored;
+  StageCounts not_compared;
+  for (const auto& [score, correct] : pairs) {
+    if (std::isfinite(score)) scored.emplace_back(score, correct);
+    else (correct ? not_compared.correct : not_compared.incorrect) += 1.0;
+  }
+  Calibration c = plattCalibration(scored, 1);
+  c.first_compared = 0;
+  c.degrees[0].stopped = {not_compared};
+  return c;
+}
+
 nlohmann::json calibrationJson(const Calibration& c) {
   nlohmann::json degrees = nlohmann::json::object();
   for (const auto& [degree, d] : c.degrees) {

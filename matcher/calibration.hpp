@@ -50,6 +50,13 @@ std::pair<double, double> fitPlatt(const std::vector<std::pair<double, bool>>& s
 /// stage stops a compared pair before its score): Platt on every degree pooled.
 Calibration plattCalibration(const std::vector<std::pair<double, bool>>& scored, int scored_from);
 
+/// The calibration of an outside program's scores (`mineloop grade --training-scores`), from
+/// its (score, correct) pairs on training mines: a pair scored -inf ("not compared") is stage
+/// 0, stopped before its score, with the ratio of how often correct and incorrect training
+/// pairs were not compared; a finite score is stage 1, Platt-scaled on the finite training
+/// scores. (A -inf pair is never -inf evidence: the mapper's sensing model may still merge it.)
+Calibration outsideCalibration(const std::vector<std::pair<double, bool>>& pairs);
+
 nlohmann::json calibrationJson(const Calibration& c);
 /// InputError naming `source` and the field.
 Calibration calibrationFromJson(const nlohmann::json& j, const std::string& source);

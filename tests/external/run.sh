@@ -44,6 +44,38 @@ diff = [k for k in keys if a[k] != b[k]]
 assert not diff, {k: (a[k], b[k]) for k in diff}
 PY
 
+# The outside program at the map level: its scores of a run's training mines calibrate it,
+# and the mapper runs on its scores of the test mine (the smallest mine with a loop).
+check "run tiny" expect_exit 0 "" run "$src/scenarios/regression/tiny.yaml" -o "$work/run" \
+  --no-report --matchers radius_only
+mkdir -p "$work/training"
+for mine in "$work"/run/training/mine_*; do
+  k=$(basename "$mine")
+  check "export $k" expect_exit 0 "" export "$mine" -o "$work/$k.h5"
+  check "score $k" "$py" "$src/docs/examples/radial_histogram_matcher.py" "$work/$k.h5" \
+    -o "$work/training/$k.csv"
+done
+check "export the run" expect_exit 0 "" export "$work/run" -o "$work/run.h5"
+check "score the run" "$py" "$src/docs/examples/radial_histogram_matcher.py" "$work/run.h5" \
+  -o "$work/run_scores.csv"
+check "grade at the map level" expect_exit 0 "" grade "$work/run" --scores "$work/run_scores.csv" \
+  --training-scores "$work/training" --name radial -o "$work/gmap"
+check "the mapper on the outside scores" "$py" - "$work/gmap/summary.json" "$work/gmap/localization.csv" <<'PY'
+import csv, json, sys
+g = json.load(open(sys.argv[1]))["matchers"]["radial"]["scores"]
+loc, cal = g["localization"], g["calibration"]
+rows = list(csv.DictReader(open(sys.argv[2])))
+assert len(rows) == loc["arrivals"] > 0, (len(rows), loc)
+assert cal["first_compared"] == 0 and "platt" in cal["degrees"]["0"], cal
+assert loc["truth_contradicted_at"] is None, loc
+PY
+cp "$work/training/mine_1.csv" "$work/mine_9.csv"
+check "a training file that names no mine" expect_exit 2 "$work/bad0" grade "$work/run" \
+  --scores "$work/run_scores.csv" --training-scores "$work/mine_9.csv" -o "$work/bad0"
+check "the file named" grep -q 'mine_9.csv: "mine_9" is no training mine' "$work/last.err"
+check "training scores need a run" expect_exit 2 "$work/bad00" grade "$work/survey" \
+  --scores "$work/scores.csv" --training-scores "$work/training" -o "$work/bad00"
+
 # Bad score files: exit 2, the line named, nothing written.
 head -n 20 "$work/scores.csv" >"$work/short.csv"
 check "missing pairs" expect_exit 2 "$work/bad1" grade "$work/survey" --scores "$work/short.csv" -o "$work/bad1"
