@@ -1,9 +1,10 @@
 // The mapper's time per arrival on bruceton's 46 arrivals (seed 2006, held out), fed by the
 // paper's matcher and by radius_only (a weak one: many hypotheses stay alive), at K = 1 (the
 // greedy mapper, the baseline), 100 and 1000, with no ratio pruning so that K is the bound;
-// with exact sensing (a degree mismatch never merges) and with the sensing model at the rates
-// `mineloop run scenarios/bruceton.yaml` learns on its training mines (hidden and phantom
-// exits, so every place within one corridor of the arrival's degree is a candidate).
+// as the mapper was before its sensing model and geometry term (exact sensing: a degree
+// mismatch never merges; no loop residual), and with both at the rates `mineloop run
+// scenarios/bruceton.yaml` learns on its training mines (hidden and phantom exits, so every
+// place within one corridor of the arrival's degree is a candidate; the loop drift).
 // The inputs are mapper_input.json files written by `mineloop localize` (bench/data/README.md).
 #include <benchmark/benchmark.h>
 
@@ -36,15 +37,16 @@ const MapperInput& input(const std::string& matcher) {
   return it->second;
 }
 
-/// The rates of results/reference/bruceton/summary.json's mapper_model (seed 2006's training
-/// mines give the same order: a few hundredths).
-constexpr double kHiddenExitRate = 0.0128, kPhantomExitRate = 0.0161;
+/// The rates the mapper of `mineloop run scenarios/bruceton.yaml` (seed 2006) learns on its
+/// four training mines (its mapper_model.json).
+constexpr double kHiddenExitRate = 0.00081, kPhantomExitRate = 0.0081, kLoopSigmaRel = 0.0100;
 
 void run(benchmark::State& state, const std::string& matcher, bool sensing = false) {
   const MapperInput& in = input(matcher);
   mineloop::mapper::MapperSettings s = mineloop::mapper::defaultMapperSettings();
   s.sensing.hidden_exit_rate = sensing ? kHiddenExitRate : 0.0;
   s.sensing.phantom_exit_rate = sensing ? kPhantomExitRate : 0.0;
+  s.loop_sigma_rel = sensing ? kLoopSigmaRel : 0.0;
   s.max_hypotheses = static_cast<int>(state.range(0));
   s.prune_ratio = 0.0;
   std::size_t live = 0;

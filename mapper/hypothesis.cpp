@@ -94,10 +94,14 @@ std::vector<Branch> branches(const Hypothesis& h, const std::vector<Arrival>& ar
 
   std::vector<Branch> out;
   const int fresh = static_cast<int>(h.places.size());
-  if (!left_known) {  // a new place: its corridor ends are all unknown
+  const double log_corridor_error =
+      settings.corridor_error_rate > 0.0 ? std::log(settings.corridor_error_rate) : 0.0;
+  if (!left_known || settings.corridor_error_rate > 0.0) {  // a new place: all ends unknown
     Branch b;
     b.place = fresh;
     b.log_prior = options > 0 ? std::log(settings.new_place_prior) : 0.0;
+    b.corridor_error = left_known;  // the corridor left by led elsewhere: sensed wrong
+    b.log_corridor = left_known ? log_corridor_error : 0.0;
     out.push_back(b);
   }
   if (options == 0) return out;
@@ -108,20 +112,22 @@ std::vector<Branch> branches(const Hypothesis& h, const std::vector<Arrival>& ar
     const double log_matcher = matcherTerm(place, arrivals, a, evidence, settings.max_log_lr);
     for (const Explanation& e : ways[p]) {
       const std::vector<int> ids = corridorIds(e, place.order, a.degree, place.degree());
+      // Eq. 2: the corridor left by leads elsewhere, or the one arrived by does.
+      bool contradiction = false;
       if (left && a.entry >= 0) {
-        const int id = ids[a.entry];
-        const CorridorEnd entry{p, id};
-        const bool entry_new = id >= place.degree();
-        if (left_known) {
-          if (!(linkAt(h, *left).to == entry)) continue;  // the corridor leads elsewhere
-        } else if (!entry_new && (linkAt(h, entry).to.place >= 0 || entry == *left)) {
-          continue;  // the corridor arrived by is known to lead elsewhere
-        }
+        const CorridorEnd entry{p, ids[a.entry]};
+        const bool entry_new = entry.corridor >= place.degree();
+        contradiction = left_known ? !(linkAt(h, *left).to == entry)
+                                   : !entry_new && (linkAt(h, entry).to.place >= 0 || entry == *left);
       }
+      if (contradiction && settings.corridor_error_rate <= 0.0) continue;
       Branch b;
       b.place = p;
       b.code = e.code();
-      if (left_known) b.log_odometry = odometryTerm(linkAt(h, *left), a, settings);
+      b.corridor_error = contradiction;
+      b.log_corridor = contradiction ? log_corridor_error : 0.0;
+      if (left_known && !contradiction)
+        b.log_odometry = odometryTerm(linkAt(h, *left), a, settings);
       b.log_prior = log_merge;
       b.log_sensing = e.log_probability;
       b.log_matcher = log_matcher;
@@ -160,7 +166,8 @@ Hypothesis extend(const Hypothesis& h, const std::vector<Arrival>& arrivals, std
   place.members.push_back(static_cast<int>(t));
   out.place.push_back(b.place);
   out.code.push_back(b.code);
-  if (left && a.entry >= 0 && out.places[left->place].links[left->corridor].to.place < 0) {
+  if (left && a.entry >= 0 && !b.corridor_error &&
+      out.places[left->place].links[left->corridor].to.place < 0) {
     const CorridorEnd entry{b.place, ids[a.entry]};
     const double length = std::isfinite(a.length) ? a.length : 0.0;
     const double turn = std::isfinite(a.turn) ? a.turn : 0.0;

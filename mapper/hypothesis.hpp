@@ -54,10 +54,14 @@ struct Hypothesis {
 struct Branch {
   int place = -1;  ///< == places.size(): a new place
   int code = 0;  ///< Explanation::code
+  /// The corridor left by or arrived by contradicts the map: kept at the corridor error rate
+  /// (the robot's corridor was sensed wrong), no edge recorded.
+  bool corridor_error = false;
   double log_prior = 0.0, log_sensing = 0.0, log_matcher = 0.0, log_odometry = 0.0,
-         log_heading = 0.0, log_geometry = 0.0;
+         log_heading = 0.0, log_geometry = 0.0, log_corridor = 0.0;
   double logFactor() const {
-    return log_prior + log_sensing + log_matcher + log_odometry + log_heading + log_geometry;
+    return log_prior + log_sensing + log_matcher + log_odometry + log_heading + log_geometry +
+           log_corridor;
   }
 };
 

@@ -38,6 +38,9 @@ const std::vector<matcher::ParamDecl>& mapperParams() {
        "A loop closed at a wrong place has a residual a priori uniform in a disc of this radius"},
       {"loop_outlier", T::kFloat, "", 1e-3, 0, 1,
        "Share of loop residuals beyond the noise model (a slip, a detection far off)"},
+      {"corridor_error_rate", T::kFloat, "", 1e-3, 0, 0.5,
+       "A map that contradicts a known corridor is kept at this factor (the corridor left by "
+       "or arrived by sensed wrong; no edge recorded); 0: a contradiction rules the map out"},
       {"hidden_exit_rate", T::kFloat, "", kCalibratedRate, kCalibratedRate, 0.5,
        "P(a corridor of a place is not seen at an arrival: a curtain, a machine, a miss); "
        "-1: learnt on the training mines' surveys"},
@@ -68,6 +71,7 @@ MapperSettings mapperSettings(const matcher::ParamValues& v) {
   s.loop_sigma_rel = v.get("loop_sigma_rel");
   s.loop_range = v.get("loop_range");
   s.loop_outlier = v.get("loop_outlier");
+  s.corridor_error_rate = v.get("corridor_error_rate");
   s.sensing.hidden_exit_rate = v.get("hidden_exit_rate");
   s.sensing.phantom_exit_rate = v.get("phantom_exit_rate");
   s.sensing.max_errors = v.getInt("max_sensing_errors");

@@ -27,6 +27,9 @@ struct MapperSettings {
   double loop_sigma_rel = 0;   ///< [1] negative: learnt on the training mines
   double loop_range = 0;       ///< [m] a wrong place's residual, a priori uniform in a disc
   double loop_outlier = 0;     ///< [1] share of residuals beyond the noise model
+  /// Eq. 2 made robust: a branch that contradicts a known corridor is kept at this rate (the
+  /// robot's corridor left by or arrived by sensed wrong), with no edge recorded; 0: never.
+  double corridor_error_rate = 0;
   /// Hidden and phantom exits (eq. 1). A negative rate is not calibrated yet: the caller
   /// sets it from the training mines (calibrateSensing) before the mapper runs.
   SensingModel sensing;

@@ -33,7 +33,8 @@ mapper::MapperSettings settings(int k) {
   mapper::MapperSettings s = mapper::defaultMapperSettings();
   s.sensing.hidden_exit_rate = 0.0;  // exact sensing
   s.sensing.phantom_exit_rate = 0.0;
-  s.loop_sigma_rel = 0.0;  // no geometry term
+  s.loop_sigma_rel = 0.0;       // no geometry term
+  s.corridor_error_rate = 0.0;  // a contradiction rules a map out
   s.max_hypotheses = k;
   s.prune_ratio = 0.0;
   s.heading_sigma = 0.0;

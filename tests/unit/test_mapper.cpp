@@ -44,7 +44,8 @@ MapperSettings exactSensing() {
   MapperSettings s = defaultMapperSettings();
   s.sensing.hidden_exit_rate = 0.0;
   s.sensing.phantom_exit_rate = 0.0;
-  s.loop_sigma_rel = 0.0;  // no geometry term
+  s.loop_sigma_rel = 0.0;       // no geometry term
+  s.corridor_error_rate = 0.0;  // a contradiction rules a map out
   return s;
 }
 
@@ -343,11 +344,15 @@ class Oracle {
       const End left{s.place[t - 1], s.last[a.previous_exit]};
       const End entry{p, ids[a.entry]};
       const auto known = s.links.find(left);
-      if (known != s.links.end()) {
-        if (is_new || known->second.to != entry) return std::nullopt;
+      const bool contradiction = known != s.links.end()
+                                     ? is_new || known->second.to != entry
+                                     : s.links.count(entry) || entry == left;
+      if (contradiction) {  // kept at the corridor error rate, no edge recorded
+        if (s_.corridor_error_rate <= 0.0) return std::nullopt;
+        s.log_weight += std::log(s_.corridor_error_rate);
+      } else if (known != s.links.end()) {
         again = known->second;
       } else {
-        if (s.links.count(entry) || entry == left) return std::nullopt;
         s.links[left] = {entry, a.length, a.turn};
         s.links[entry] = {left, a.length, -a.turn};
       }
@@ -633,6 +638,18 @@ TEST(MapperOracle, TwoByTwoExactPosteriorWithTheLoopGeometry) {
   s.loop_sigma_rel = 0.05;
   s.loop_sigma_min = 2.0;
   expectMatchesOracle(tour, noisyEvidence(tour, 26), s);
+}
+
+TEST(MapperOracle, OnePillarPairExactPosteriorWithCorridorErrors) {
+  // Every map is possible, the ones that contradict a known corridor at the error rate; the
+  // tour is cut short, as every option now branches.
+  Tour tour = onePillarPairTour();
+  tour.arrivals.resize(9);
+  MapperSettings s = exhaustive(withSensing(exactSensing()));
+  s.corridor_error_rate = 1e-3;
+  s.loop_sigma_rel = 0.05;
+  s.loop_sigma_min = 2.0;
+  expectMatchesOracle(tour, noisyEvidence(tour, 15), s);
 }
 
 TEST(MapperOracle, WithExactSensingEachFaultContradictsTheTruth) {
