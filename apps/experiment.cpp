@@ -23,16 +23,24 @@ std::vector<std::uint64_t> trainingSeeds(std::uint64_t seed, int count) {
   return seeds;
 }
 
-/// One training mine: the scenario with a derived seed, generated and surveyed.
+/// One training mine: the scenario with a derived seed, generated and surveyed. Its
+/// undrivable legs, if any, join `undrivable` with the mine's label.
 Dataset surveyTrainingMine(const Scenario& scenario, std::uint64_t seed, const std::string& label,
-                           const robot::SurveyProgress& progress, OutputSet& out) {
+                           const robot::SurveyProgress& progress, OutputSet& out,
+                           nlohmann::json& undrivable) {
   Scenario sc = scenario;
   sc.seed = seed;
   if (sc.matcher.training_rows > 0) sc.mine.rows = sc.matcher.training_rows;
   if (sc.matcher.training_cols > 0) sc.mine.cols = sc.matcher.training_cols;
   const worldgen::Mine mine = generateForScenario(sc);
   OutputSet files;
-  runSurveyStage(sc, mine, files, progress);
+  const SurveyStage stage = runSurveyStage(sc, mine, files, progress);
+  if (stage.summary["survey"].contains("undrivable_legs")) {
+    for (nlohmann::json leg : stage.summary["survey"]["undrivable_legs"]) {
+      leg["mine"] = label;
+      undrivable.push_back(std::move(leg));
+    }
+  }
   files.add("scenario.resolved.yaml", resolvedYaml(sc));
   Dataset ds = datasetFromFiles(files, "dataset/", "training/" + label + "/dataset");
   ds.provenance["scenario"] = sc.name;
@@ -111,11 +119,13 @@ Surveys runSurveys(const Scenario& scenario, const ProgressFactory& progress,
   meter.emplace();
   const std::vector<std::uint64_t> seeds =
       trainingSeeds(scenario.seed, scenario.matcher.training_mines);
+  nlohmann::json undrivable = nlohmann::json::array();
   for (std::size_t k = 0; k < seeds.size(); ++k)
     s.training.push_back(surveyTrainingMine(
         scenario, seeds[k], "mine_" + std::to_string(k + 1),
         progress("survey training " + std::to_string(k + 1) + "/" + std::to_string(seeds.size())),
-        s.files));
+        s.files, undrivable));
+  if (!undrivable.empty()) s.summary["training_undrivable_legs"] = std::move(undrivable);
   s.timing["training_surveys"] = meter->seconds();
   s.peak_mb["training_surveys"] = meter->peakMb();
   return s;

@@ -137,6 +137,22 @@ mineloop::robot::SurveyProgress terminalProgress(const std::string& stage) {
   };
 }
 
+/// One line per leg of summary.json's survey.undrivable_legs (or training_undrivable_legs):
+/// where the vehicle gave up and what the survey did next.
+void printUndrivable(const nlohmann::json& legs) {
+  for (const nlohmann::json& u : legs) {
+    std::cout << "undrivable: " << (u.contains("mine") ? u["mine"].get<std::string>() + ", " : "")
+              << "corridor " << u["corridor"] << " towards junction " << u["to_junction"];
+    if (u["attempted"].get<bool>())
+      std::cout << ", the vehicle gave up at ("
+                << mineloop::fixed(u["position"][0].get<double>(), 2) << ", "
+                << mineloop::fixed(u["position"][1].get<double>(), 2) << "), "
+                << mineloop::fixed(u["remaining_m"].get<double>(), 1)
+                << " m before the end, after " << u["recoveries"] << " recoveries";
+    std::cout << "; " << u["outcome"].get<std::string>() << "\n";
+  }
+}
+
 /// `survey` (survey only) and `run` (generation, then the survey, into one directory).
 int survey(const Common& c, bool with_generation) {
   using namespace mineloop::app;
@@ -154,6 +170,7 @@ int survey(const Common& c, bool with_generation) {
             << d["radius_error_median_m"] << " m; " << stage.survey.sim_time << " s simulated in "
             << stage.wall_time << " s (real-time factor "
             << stage.summary["sim"]["real_time_factor"] << ")\n";
+  printUndrivable(sv.value("undrivable_legs", nlohmann::json::array()));
   std::cout << "wrote " << c.out_dir << "/{dataset/, survey.png, summary.json"
             << (with_generation ? ", plan.json, mine.ply, map.png" : "")
             << ", scenario.resolved.yaml}\n";
@@ -315,6 +332,8 @@ int runAll(const Common& c) {
   std::cout << "ran '" << scenario.name << "' (seed " << scenario.seed << "): " << s["observations"]
             << " observations, " << s["pairs"] << " ordered pairs, " << s["correct_pairs"]
             << " correct; degree accuracy " << s["detection"]["degree_accuracy"] << "\n";
+  printUndrivable(s["survey"].value("undrivable_legs", nlohmann::json::array()));
+  printUndrivable(s.value("training_undrivable_legs", nlohmann::json::array()));
   for (const MatcherResult& m : run.matchers) {
     for (const ProtocolRun& p : m.protocols) {
       std::cout << "  " << m.matcher << " " << p.protocol << ":";

@@ -96,6 +96,27 @@ std::string changesJson(const robot::ChangeSchedule& c) {
   return doc.dump(1) + "\n";
 }
 
+/// summary.json's survey.undrivable_legs: each leg the vehicle could not drive, where it gave
+/// up and what the survey did next.
+nlohmann::json undrivableJson(const std::vector<robot::UndrivableLeg>& legs) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const robot::UndrivableLeg& u : legs) {
+    nlohmann::json j = {{"leg", u.leg},
+                        {"corridor", u.corridor},
+                        {"from_junction", u.from_junction},
+                        {"to_junction", u.to_junction},
+                        {"attempted", u.attempted},
+                        {"outcome", u.outcome}};
+    if (u.attempted)
+      j.update({{"position", {u.position.x(), u.position.y()}},
+                {"remaining_m", u.remaining},
+                {"recoveries", u.recoveries},
+                {"time_s", u.time}});
+    out.push_back(std::move(j));
+  }
+  return out;
+}
+
 void ObservationFiles::add(robot::Observation&& o) {
   const std::string map_name = indexName("map2d", o.id), scan_name = indexName("scan3d", o.id);
   // observations.json: sensed fields at the top level, truth under its own key.
@@ -250,6 +271,10 @@ SurveyStage runSurveyStage(const Scenario& scenario, const worldgen::Mine& mine,
                              {"recoveries", r.recoveries},
                              {"max_path_deviation_m", r.max_path_deviation},
                              {"min_uprightness", r.min_uprightness}};
+  if (!r.undrivable_legs.empty()) {
+    stage.summary["survey"]["undrivable_legs"] = undrivableJson(r.undrivable_legs);
+    stage.summary["survey"]["detour_length_m"] = r.detour_length;
+  }
   stage.summary["detection"] = {
       {"degree_accuracy", degree_ok / n},
       {"position_error_median_m", median(position_errors)},

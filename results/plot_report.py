@@ -52,6 +52,33 @@ SOURCE_COLOUR = "#ff7f0e"
 # =======================================================================================
 # Loading (everything is checked before anything is drawn)
 
+def undrivable_text(s):
+    """A paragraph on the legs the vehicle could not drive (summary.json's
+    survey.undrivable_legs and training_undrivable_legs); empty when there were none."""
+    def one(u):
+        where = f"{u['mine']}: " if "mine" in u else ""
+        what = f"{where}corridor {u['corridor']} towards junction {u['to_junction']}"
+        if u.get("attempted"):
+            x, y = u["position"]
+            what += (f" (gave up at ({x:.1f}, {y:.1f}) m after {u['recoveries']} back-offs, "
+                     f"{u['outcome']})")
+        else:
+            what += f" ({u['outcome']}: its corridor was found undrivable before)"
+        return what
+    parts = []
+    if s["undrivable"]:
+        parts.append("the survey of this mine left out " +
+                     "; ".join(one(u) for u in s["undrivable"]))
+    if s["training_undrivable"]:
+        parts.append("the training surveys left out " +
+                     "; ".join(one(u) for u in s["training_undrivable"]))
+    if not parts:
+        return ""
+    return ("**Legs the vehicle could not drive**: " + "; ".join(parts) +
+            ". Their observations are missing (summary.json: survey.undrivable_legs, "
+            "training_undrivable_legs).")
+
+
 def load_summary(path):
     s = pl.read_json(path)
     if not isinstance(s, dict):
@@ -66,6 +93,9 @@ def load_summary(path):
     for k in ["degree_accuracy", "position_error_median_m", "radius_error_median_m",
               "coverage_min"]:
         out[k] = float(pl.get(s, path, ["detection", k], float))
+    survey = s.get("survey") if isinstance(s.get("survey"), dict) else {}
+    out["undrivable"] = survey.get("undrivable_legs", [])
+    out["training_undrivable"] = s.get("training_undrivable_legs", [])
     out["pairs_files"] = {}
     for p in ("held_out", "in_sample"):
         block = s.get(p)
@@ -910,6 +940,10 @@ def write_report(data, figs):
         f"{paper[-1][0]} incorrect and {paper[-1][1]} of {paper[0][1]} correct pairs "
         f"(Bruceton mine, {paper[0][0] + paper[0][1]} ordered pairs).")
     L.append("")
+    undrivable = undrivable_text(s)
+    if undrivable:
+        L.append(undrivable)
+        L.append("")
     L.append("## Pairs remaining after each stage (Table 1)")
     L.append("")
     rows = []

@@ -3,12 +3,14 @@ add_library(mineloop_robot
   vehicle.cpp          # the only file that sees Bullet
   odometry.cpp
   route.cpp
+  detour.cpp           # the shortest drive round a corridor the vehicle cannot drive
   controller.cpp
   node_detection.cpp
   cloud.cpp            # the only file that sees PCL
   change_schedule.cpp  # which change sites are there at each pass
   lidar_pass.cpp       # spinning lidars on the move: poses, rotations in the odometry frame
   drive_through.cpp    # the survey that does not stop
+  tour.cpp             # the stop-and-go tour, and a leg the vehicle cannot drive
   survey.cpp           # the only file that sees OctoMap
 )
 target_include_directories(mineloop_robot PRIVATE ${BULLET_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})

@@ -5,8 +5,9 @@
 
 namespace mineloop::robot {
 
-PathFollower::PathFollower(std::vector<Vec2> path, const ControllerSettings& settings)
-    : path_(std::move(path)), s_(settings) {
+PathFollower::PathFollower(std::vector<Vec2> path, const ControllerSettings& settings,
+                           bool reverse)
+    : path_(std::move(path)), reverse_(reverse), s_(settings) {
   cum_.assign(path_.size(), 0.0);
   for (std::size_t k = 1; k < path_.size(); ++k)
     cum_[k] = cum_[k - 1] + (path_[k] - path_[k - 1]).norm();
@@ -41,6 +42,20 @@ bool PathFollower::arrived(double speed) const {
 
 ControlCommand PathFollower::update(const Eigen::Isometry3d& T_world_vehicle, double speed,
                                     double max_curvature, double dt) {
+  if (!reverse_) return forward(T_world_vehicle, speed, max_curvature, dt);
+  // Backwards: the vehicle turned round by half a turn about z drives forwards at -speed;
+  // both axles steer, so the same steering angle turns the other way when backing.
+  Eigen::Isometry3d T_turned = T_world_vehicle;
+  T_turned.linear() = T_world_vehicle.linear() *
+                      Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  ControlCommand cmd = forward(T_turned, -speed, max_curvature, dt);
+  cmd.steer = -cmd.steer;
+  cmd.throttle = -cmd.throttle;
+  return cmd;
+}
+
+ControlCommand PathFollower::forward(const Eigen::Isometry3d& T_world_vehicle, double speed,
+                                     double max_curvature, double dt) {
   if (blocked_at_end_) return {0.0, 0.0, 1.0};
   if (recovering_ > 0.0) {
     recovering_ -= dt;

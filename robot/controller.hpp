@@ -31,7 +31,9 @@ struct ControlCommand {
 
 class PathFollower {
  public:
-  PathFollower(std::vector<Vec2> path, const ControllerSettings& settings);
+  /// `reverse`: the vehicle drives the path backwards (backing out of a corridor it cannot
+  /// drive); the same pursuit, speeds and recoveries, as seen from the vehicle turned round.
+  PathFollower(std::vector<Vec2> path, const ControllerSettings& settings, bool reverse = false);
   /// One control step of `dt` [s] from the true pose; `max_curvature` is the path curvature
   /// of a full steering command [1/m] (from the vehicle). A vehicle that pushes without moving
   /// (a corner cut into a crib) backs up with its wheels turned the other way, then goes on.
@@ -48,12 +50,16 @@ class PathFollower {
 
  private:
   Vec2 at(double s) const;  ///< point at arclength s (extrapolated past the end)
+  /// update() for a vehicle facing the way it drives (every path when not reversing).
+  ControlCommand forward(const Eigen::Isometry3d& T_world_vehicle, double speed,
+                         double max_curvature, double dt);
   std::vector<Vec2> path_;
   std::vector<double> cum_;
   double length_ = 0.0, progress_ = 0.0;
   double pushing_ = 0.0, recovering_ = 0.0, last_steer_ = 0.0;
   int recoveries_ = 0;
   bool blocked_at_end_ = false;
+  bool reverse_ = false;
   ControllerSettings s_;
 };
 

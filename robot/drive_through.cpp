@@ -56,8 +56,15 @@ void Survey::driveThrough(const std::vector<Leg>& legs, const Leg& through, cons
     }
     while (!pending_.empty() && odo_.distance() - pending_.front().stop_distance > keepFor())
       finalize();
-    if (vehicle_->time() - t0 > limit)
-      stuck(follower, next < legs.size() ? legs[next] : through);
+    if (vehicle_->time() - t0 > limit) {
+      // One path for the whole tour: the survey ends where the vehicle gave up, with every
+      // junction passed before (the one ahead has no observation).
+      stuck_ = gaveUp(follower, next < legs.size() ? legs[next] : through);
+      if (next < legs.size()) stuck_.remaining = ends[next] - follower.progress();
+      recordUndrivable(next < legs.size() ? s_.first_leg + static_cast<int>(next) : -1,
+                       "survey ended");
+      break;
+    }
   }
   result_.recoveries += follower.recoveries();
 }
@@ -82,6 +89,7 @@ double Survey::arrivalHeading() const {
 /// The observation of the junction being passed: the pose now, and the rotations of the
 /// last cloud_radius metres (those still to come join it as they are cast).
 void Survey::pass(Pending current) {
+  current.epoch = static_cast<std::size_t>(observations_);
   current.obs.id = observations_++;
   current.obs.time = vehicle_->time();
   current.obs.arrival_heading = arrivalHeading();

@@ -32,6 +32,27 @@ std::vector<int> cycles(const std::vector<int>& succ, int& count) {
 
 }  // namespace
 
+Leg legAlong(const worldgen::Topology& topo, const worldgen::Corridor& C, bool backwards) {
+  Leg leg;
+  leg.corridor = C.id;
+  leg.from_junction = backwards ? C.to : C.from;
+  leg.to_junction = backwards ? C.from : C.to;
+  std::vector<Vec2> line = C.polyline;
+  if (backwards) std::reverse(line.begin(), line.end());
+  // The centre line from junction to junction, without its GVD points within 1 m of either.
+  const Vec2 start = topo.junctions[leg.from_junction].position;
+  const Vec2 end = topo.junctions[leg.to_junction].position;
+  leg.path.push_back(start);
+  for (const Vec2& p : line) {
+    if ((p - start).norm() > 1.0 && (p - end).norm() > 1.0 &&
+        (p - leg.path.back()).norm() > 0.05) {
+      leg.path.push_back(p);
+    }
+  }
+  leg.path.push_back(end);
+  return leg;
+}
+
 Route planRoute(const worldgen::Topology& topo) {
   // Arcs: 2c drives corridor c from `from` to `to`, 2c + 1 back. Each junction's incident
   // corridor ends ("slots") are sorted by heading, as Junction::headings lists them.
@@ -147,26 +168,10 @@ Route planRoute(const worldgen::Topology& topo) {
                              succ.begin());
   int a = first, prev = -1;
   do {
-    const worldgen::Corridor& C = topo.corridors[a / 2];
-    Leg leg;
-    leg.corridor = C.id;
-    leg.from_junction = tail(a);
-    leg.to_junction = head(a);
+    Leg leg = legAlong(topo, topo.corridors[a / 2], a % 2 == 1);
     leg.u_turn_before = prev >= 0 && uTurn(prev, a);
     route.u_turns += leg.u_turn_before ? 1 : 0;
-    std::vector<Vec2> line = C.polyline;
-    if (a % 2 == 1) std::reverse(line.begin(), line.end());
-    const Vec2 start = topo.junctions[leg.from_junction].position;
-    const Vec2 end = topo.junctions[leg.to_junction].position;
-    leg.path.push_back(start);
-    for (const Vec2& p : line) {
-      if ((p - start).norm() > 1.0 && (p - end).norm() > 1.0 &&
-          (p - leg.path.back()).norm() > 0.05) {
-        leg.path.push_back(p);
-      }
-    }
-    leg.path.push_back(end);
-    for (std::size_t k = 1; k < leg.path.size(); ++k)
+    for (std::size_t k = 1; k < leg.path.size(); ++k)  // segment by segment, as it always was
       route.length += (leg.path[k] - leg.path[k - 1]).norm();
     route.legs.push_back(std::move(leg));
     prev = a;

@@ -2,6 +2,8 @@
 /// The survey route: a tour over the truth corridor graph that arrives at every junction once
 /// from each of its corridors (the paper, Sec. 4.1: each intersection observed once from every
 /// corridor). The route is the operator's plan; nothing downstream of the vehicle reads it.
+#include <optional>
+#include <set>
 #include <vector>
 
 #include "common/geometry.hpp"
@@ -28,6 +30,17 @@ struct Route {
 /// the graph allows it. Corridors without junctions at both ends (dead-end stubs, loops with
 /// no junction) are not on the route. Throws InputError if the graph is empty or disconnected.
 Route planRoute(const worldgen::Topology& topology);
+
+/// The leg that drives corridor C from its `from` junction to its `to` (backwards: the other
+/// way): the junction's position, C's centre line without its points within 1 m of either
+/// junction, the other junction's position.
+Leg legAlong(const worldgen::Topology& topology, const worldgen::Corridor& C, bool backwards);
+
+/// The shortest drive over the corridors between two junctions, leaving out the corridors
+/// `closed` (ids), as legs in driving order (none when from == to); std::nullopt when no such
+/// drive exists. For going round a corridor the vehicle could not drive.
+std::optional<std::vector<Leg>> detour(const worldgen::Topology& topology, int from, int to,
+                                       const std::set<int>& closed);
 
 /// A disk the vehicle must not touch (a crib or prop the plan knows of).
 struct Keepout {

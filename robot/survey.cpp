@@ -44,21 +44,23 @@ Survey::~Survey() = default;
 SurveyResult Survey::run(const SurveyProgress& progress, const ObservationSink& sink) {
   sink_ = sink;
   result_.route = planRoute(mine_.topology);
-  std::vector<Keepout> keepouts;
   for (const worldgen::ClutterItem& c : mine_.plan.clutter) {
     if (c.kind == worldgen::ClutterKind::kCrib || c.kind == worldgen::ClutterKind::kProp)
-      keepouts.push_back({c.center, c.radius});
+      keepouts_.push_back({c.center, c.radius});
   }
-  for (Leg& leg : result_.route.legs)
-    leg.path = keepClear(leg.path, keepouts, 0.5 * s_.vehicle.width + 0.4);
-  std::vector<Leg> legs = result_.route.legs;
+  for (Leg& leg : result_.route.legs) leg = cleared(std::move(leg));
+  const std::size_t skip = std::min<std::size_t>(std::max(0, s_.first_leg),
+                                                 result_.route.legs.size() - 1);
+  std::vector<Leg> legs(result_.route.legs.begin() + static_cast<std::ptrdiff_t>(skip),
+                        result_.route.legs.end());
   if (s_.max_legs > 0 && static_cast<std::size_t>(s_.max_legs) < legs.size())
     legs.resize(s_.max_legs);
   if (s_.octomap_resolution > 0.0)
     tree_ = std::make_unique<octomap::OcTree>(s_.octomap_resolution);
   // The last junction is driven through along the next leg of the route.
-  Leg through = legs.size() < result_.route.legs.size() ? result_.route.legs[legs.size()]
-                                                        : result_.route.legs.front();
+  Leg through = skip + legs.size() < result_.route.legs.size()
+                    ? result_.route.legs[skip + legs.size()]
+                    : result_.route.legs.front();
   if (s_.changes.any()) planChanges(legs, through);
   std::vector<Vec2> part{through.path.front()};
   double run = 0.0;
@@ -90,14 +92,7 @@ SurveyResult Survey::run(const SurveyProgress& progress, const ObservationSink& 
   if (s_.drive_through) {
     driveThrough(legs, through, progress);
   } else {
-    for (std::size_t i = 0; i < legs.size(); ++i) {
-      enterEpoch(i);
-      drive(legs[i], true);
-      if (progress) progress(static_cast<double>(i + 1) / static_cast<double>(legs.size()));
-    }
-    // Drive on through the last junction so its local map is built like the others.
-    enterEpoch(legs.size());
-    drive(through, false);
+    driveTour(legs, through, progress);
   }
   while (!pending_.empty()) finalize();
   result_.sim_time = vehicle_->time();
@@ -152,15 +147,15 @@ void Survey::enterEpoch(std::size_t k) {
   scene_.setOverlay(worldgen::mergedMesh(c.sites, c.present[k]));
 }
 
-/// The truth of what had changed at stop k (the junction's own neighbourhood).
-void Survey::recordChanges(Observation& obs) {
+/// The truth of what had changed at a stop in `epoch` (the junction's own neighbourhood).
+void Survey::recordChanges(Observation& obs, std::size_t epoch) {
   if (result_.changes.empty()) return;
   const worldgen::Junction& J = mine_.topology.junctions.at(obs.truth.junction);
   const auto last = last_epoch_at_.find(J.id);
   const long before = last == last_epoch_at_.end() ? -1 : static_cast<long>(last->second);
-  obs.truth.changes = changesSeen(result_.changes, J, static_cast<std::size_t>(obs.id), before,
-                                  Observation::kChangeSight);
-  last_epoch_at_[J.id] = static_cast<std::size_t>(obs.id);
+  obs.truth.changes =
+      changesSeen(result_.changes, J, epoch, before, Observation::kChangeSight);
+  last_epoch_at_[J.id] = epoch;
 }
 
 void Survey::step(const ControlCommand& cmd) {
@@ -222,9 +217,10 @@ void Survey::scanPair(bool approaching, Pending* current) {
     current->scans_odom.insert(current->scans_odom.end(), slices.begin(), slices.end());
 }
 
-void Survey::drive(const Leg& leg, bool arrive) {
-  PathFollower follower(leg.path, s_.controller);
+bool Survey::drive(const Leg& leg, bool arrive, std::size_t epoch, bool reverse) {
+  PathFollower follower(leg.path, s_.controller, reverse);
   Pending current;
+  current.epoch = epoch;
   current.obs.truth.junction = leg.to_junction;
   current.obs.truth.corridor = leg.corridor;
   const double t0 = vehicle_->time();
@@ -242,10 +238,14 @@ void Survey::drive(const Leg& leg, bool arrive) {
     }
     while (!pending_.empty() && odo_.distance() - pending_.front().stop_distance > s_.depart)
       finalize();
-    if (vehicle_->time() - t0 > limit) stuck(follower, leg);
+    if (vehicle_->time() - t0 > limit) {
+      result_.recoveries += follower.recoveries();
+      stuck_ = gaveUp(follower, leg);
+      return false;
+    }
   }
   result_.recoveries += follower.recoveries();
-  if (!arrive) return;
+  if (!arrive) return true;
   // Stop and go: at rest on the node, two horizontal scan pairs, then the 3D sweep of both
   // tilt units (the vehicle stays braked for the sweep's duration).
   current.obs.id = observations_++;
@@ -268,16 +268,20 @@ void Survey::drive(const Leg& leg, bool arrive) {
   scanPair(true, &current);
   current.stop_distance = odo_.distance();
   pending_.push_back(std::move(current));
+  return true;
 }
 
-void Survey::stuck(const PathFollower& follower, const Leg& leg) const {
-  const Vec2 p = vehicle_->pose().translation().head<2>();
-  std::ostringstream what;
-  what << "the vehicle got stuck on corridor " << leg.corridor << " towards junction "
-       << leg.to_junction << " at (" << p.x() << ", " << p.y() << "), "
-       << follower.remaining() << " m before the end, after " << follower.recoveries()
-       << " recoveries";
-  throw std::runtime_error(what.str());
+/// Where and how the vehicle gave up on the leg it is following.
+UndrivableLeg Survey::gaveUp(const PathFollower& follower, const Leg& leg) const {
+  UndrivableLeg u;
+  u.corridor = leg.corridor;
+  u.from_junction = leg.from_junction;
+  u.to_junction = leg.to_junction;
+  u.position = vehicle_->pose().translation().head<2>();
+  u.remaining = follower.remaining();
+  u.recoveries = follower.recoveries();
+  u.time = vehicle_->time();
+  return u;
 }
 
 void Survey::finalize() {
@@ -330,7 +334,7 @@ void Survey::finalize() {
   obs.truth.node_world = Pose2::planar(obs.truth.T_world_vehicle).matrix() * obs.node.position;
   obs.truth.position_error = (obs.truth.node_world - J.position).norm();
   obs.truth.radius_error = std::abs(obs.node.radius - J.radius);
-  recordChanges(obs);
+  recordChanges(obs, p.epoch);
   if (sink_)
     sink_(std::move(obs));
   else

@@ -47,6 +47,9 @@ struct SurveySettings {
   double octomap_resolution = 0.2;  ///< [m] survey map; 0 disables it
   double octomap_max_range = 12.0;  ///< [m]
   int max_legs = 0;                 ///< drive only the first legs of the route (0 = all)
+  /// Start at this leg of the route (its first junction, facing along it); with max_legs, a
+  /// stretch of the tour on its own (tests)
+  int first_leg = 0;
   worldgen::ChangeSettings changes;  ///< what changes between passes (all 0: nothing)
 };
 
@@ -83,6 +86,25 @@ struct TrajectorySample {
   Pose2 odom;                                                         ///< what the robot believes
 };
 
+/// A leg the vehicle could not drive: it was pushing against something, backing off and trying
+/// again, until the leg's time limit (its length at 0.2 m/s plus 2 min). The leg's observation
+/// is missing; the corridor is not driven again.
+struct UndrivableLeg {
+  int leg = -1;  ///< index in Route::legs; -1 for a drive without an arrival (a detour, the
+                 ///< drive through the last junction, backing out)
+  int corridor = -1, from_junction = -1, to_junction = -1;
+  Vec2 position = Vec2::Zero();  ///< [m] true position where the vehicle gave up
+  double remaining = 0.0;        ///< [m] of the leg's path still ahead then
+  int recoveries = 0;            ///< back-offs on the leg
+  double time = 0.0;             ///< [s] of simulation when the vehicle gave up
+  /// false: not driven at all, its corridor was found undrivable on an earlier leg (or, with
+  /// corridor -1, no drive between the two junctions was left over the open corridors)
+  bool attempted = true;
+  /// What the survey did next: "backed out" (reversed to the leg's first junction, went on
+  /// by a detour), "skipped" (not attempted), "survey ended" (nothing after it was driven)
+  std::string outcome;
+};
+
 struct SurveyResult {
   Route route;
   std::vector<Observation> observations;
@@ -95,14 +117,22 @@ struct SurveyResult {
   int recoveries = 0;            ///< times the vehicle backed off an obstacle it pushed against
   double min_uprightness = 1.0;  ///< smallest z component of the vehicle's up axis
   std::string octomap;           ///< survey.bt bytes (OctoMap binary), empty when disabled
-  ChangeSchedule changes;        ///< the sites and which were there at each stop (epoch = id)
+  ChangeSchedule changes;        ///< the sites and which were there at each stop (epoch k:
+                                 ///< leg k, so the observation id while no leg is undrivable)
+  /// The legs the vehicle could not drive, in driving order; empty when every leg was driven.
+  std::vector<UndrivableLeg> undrivable_legs;
+  /// Extra corridors driven without an arrival to go round an undrivable one [m]
+  double detour_length = 0.0;
 };
 
 /// Progress: fraction of the route done, in [0, 1].
 using SurveyProgress = std::function<void(double)>;
 
 /// Drives the whole route. The mine's topology gives the route only; the mesh is what the
-/// vehicle and the lasers meet. Throws std::runtime_error if the vehicle gets stuck.
+/// vehicle and the lasers meet. A leg the vehicle cannot drive does not end the survey: stop
+/// and go, the vehicle backs out to the leg's first junction and the tour goes on from the
+/// leg's last one by the shortest detour over the other corridors (SurveyResult::
+/// undrivable_legs); driving through, the survey ends there.
 /// Receives each observation as soon as it is complete, in id order; with one, the survey
 /// keeps none of them (SurveyResult::observations stays empty), so its memory does not grow
 /// with the clouds of every stop.

@@ -5,6 +5,7 @@
 #include <deque>
 #include <map>
 #include <memory>
+#include <set>
 #include <vector>
 
 #include "robot/survey.hpp"
@@ -24,6 +25,7 @@ struct Pending {
   std::vector<Eigen::Vector3f> cloud_odom;  ///< drive through: lidar returns, odometry frame
   Eigen::Isometry3d T_odom_local = Eigen::Isometry3d::Identity();  ///< drive through: at the pass
   double stop_distance = 0.0;          ///< odometry distance at the stop (or pass) [m]
+  std::size_t epoch = 0;               ///< the leg's index: the mine as it was at the stop
   /// Drive through: the returns of a rotation within `range` of the pass join the cloud.
   void addReturns(const std::vector<Eigen::Vector3f>& points_odom, double range);
 };
@@ -50,18 +52,38 @@ class Survey {
   void planChanges(const std::vector<Leg>& legs, const Leg& through);
   /// The scene of epoch k: the mesh, with that epoch's changes as its overlay.
   void enterEpoch(std::size_t k);
-  /// The truth of what had changed at stop k (the junction's own neighbourhood).
-  void recordChanges(Observation& obs);
+  /// The truth of what had changed at a stop in `epoch` (the junction's own neighbourhood).
+  void recordChanges(Observation& obs, std::size_t epoch);
   /// One physics step; odometry, the trajectory and (with lidars) the pose history follow it.
   void step(const ControlCommand& cmd);
   /// Counts the scan's rays (beams times sub-rays) into the result, and passes it on.
   sensors::LaserScan counted(const sensors::Lms200& laser, sensors::LaserScan scan);
   /// Both lasers' horizontal scans at the current pose, into every local map being built.
   void scanPair(bool approaching, Pending* current);
-  /// Stop and go: one leg, then (arriving) the stop with its scans and 3D sweep.
-  void drive(const Leg& leg, bool arrive);
-  /// Throws std::runtime_error: where the vehicle got stuck.
-  [[noreturn]] void stuck(const PathFollower& follower, const Leg& leg) const;
+  /// Stop and go: one leg, then (arriving) the stop with its scans and 3D sweep, observation
+  /// of leg `epoch`; `reverse` drives the path backwards. false: the vehicle could not drive
+  /// it, stuck_ says where (no stop, no observation).
+  bool drive(const Leg& leg, bool arrive, std::size_t epoch, bool reverse = false);
+  /// Where and how the vehicle gave up on the leg it is following.
+  UndrivableLeg gaveUp(const PathFollower& follower, const Leg& leg) const;
+  /// Stop and go: every leg in turn; an undrivable one is backed out of, its corridor closed
+  /// and the tour goes on by a detour (robot/tour.cpp).
+  void driveTour(const std::vector<Leg>& legs, const Leg& through,
+                 const SurveyProgress& progress);
+  /// Leg i of the tour from junction `at` (a detour first if the vehicle is elsewhere);
+  /// false: the survey ends here.
+  bool tourLeg(const Leg& leg, std::size_t i, int& at, std::set<int>& closed);
+  /// Records the leg stuck_ describes as undrivable, with what the survey did next.
+  void recordUndrivable(int leg, const std::string& outcome);
+  /// Backs out of the leg the vehicle gave up on, to its first junction; false: stuck again.
+  bool backOut(const Leg& leg);
+  /// Drives from junction `at` to `junction` over the open corridors, without arrivals;
+  /// false: no such drive, or the vehicle could not drive it.
+  bool reach(int& at, int junction, const std::set<int>& closed);
+  /// A drive from junction `from` to `to` (along `corridor`, or -1) that was not tried.
+  UndrivableLeg notDriven(int corridor, int from, int to) const;
+  /// The leg with its path kept clear of the cribs and props the plan knows of.
+  Leg cleared(Leg leg) const;
   /// Drive through: the legs as one path, an observation made as the vehicle passes each
   /// leg's junction (its progress along the path reaches the junction), no stop.
   void driveThrough(const std::vector<Leg>& legs, const Leg& through,
@@ -94,6 +116,8 @@ class Survey {
   std::vector<double> last_slice_distance_;  ///< [m] odometer at each lidar's last 2D slice
   std::uint64_t lidar_stream_ = 0;
   std::deque<std::pair<double, Vec2>> track_;  ///< drive through: odometer [m], odometry x, y
+  std::vector<Keepout> keepouts_;  ///< the cribs and props every path goes round
+  UndrivableLeg stuck_;            ///< the last drive the vehicle gave up on
   std::unique_ptr<Vehicle> vehicle_;
   std::unique_ptr<octomap::OcTree> tree_;
   std::vector<Pending> pending_;
