@@ -82,7 +82,8 @@ ControlCommand PathFollower::forward(const Eigen::Isometry3d& T_world_vehicle, d
   progress_ = std::min(length_, best_s);
 
   // Pure pursuit: curvature to the point one lookahead ahead, kappa = 2 sin(alpha) / L.
-  const double L = s_.lookahead + s_.lookahead_gain * std::abs(speed);
+  double L = s_.lookahead + s_.lookahead_gain * std::abs(speed);
+  if (recoveries_ >= s_.tight_after) L = std::min(L, s_.tight_lookahead);
   const Vec2 goal = at(progress_ + L) - p;
   const double alpha = std::remainder(std::atan2(goal.y(), goal.x()) - yaw, 2.0 * M_PI);
   // A goal behind the vehicle (a U-turn) gets the tightest turn towards it.

@@ -23,6 +23,11 @@ struct ControllerSettings {
   /// [m] a vehicle blocked this close to the end (a rubble pile on the stop) stops there
   /// instead of backing off: arrived, short of the end
   double blocked_stop_distance = 0.75;
+  /// After this many back-offs on one path the vehicle tries again tracking the path more
+  /// tightly: a pursuit distance of at most tight_lookahead (a turn that cut a corner into a
+  /// rubble pile beside a crib is then driven round it)
+  int tight_after = 3;
+  double tight_lookahead = 1.2;  ///< [m]
 };
 
 struct ControlCommand {
@@ -36,7 +41,8 @@ class PathFollower {
   PathFollower(std::vector<Vec2> path, const ControllerSettings& settings, bool reverse = false);
   /// One control step of `dt` [s] from the true pose; `max_curvature` is the path curvature
   /// of a full steering command [1/m] (from the vehicle). A vehicle that pushes without moving
-  /// (a corner cut into a crib) backs up with its wheels turned the other way, then goes on.
+  /// (a corner cut into a crib) backs up with its wheels turned the other way, then goes on;
+  /// after tight_after back-offs it pursues a point at most tight_lookahead ahead.
   ControlCommand update(const Eigen::Isometry3d& T_world_vehicle, double speed,
                         double max_curvature, double dt);
   int recoveries() const { return recoveries_; }  ///< times the vehicle backed off an obstacle

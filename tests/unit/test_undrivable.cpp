@@ -1,7 +1,7 @@
 // A leg the vehicle cannot drive: the corner of the 6 x 6 bruceton mine of seed
-// 5648833738443918379 (a crib on the outer rib and a rubble pile against it) recorded, backed
-// out of and gone round; the detour over the open corridors; the follower driving a path
-// backwards.
+// 5648833738443918379 (a crib on the outer rib and a rubble pile against it), driven with the
+// tighter pursuit after repeated back-offs, and without it recorded, backed out of and gone
+// round; the detour over the open corridors; the follower driving a path backwards.
 #include <gtest/gtest.h>
 
 #include "apps/commands.hpp"
@@ -15,8 +15,9 @@ namespace {
 
 constexpr std::size_t kCornerLeg = 154;  // corridor 1 from junction 0 to junction 5
 
-/// The 6 x 6 bruceton mine of that seed surveyed from the corner leg on, `legs` legs.
-SurveyResult cornerSurvey(int legs) {
+/// The 6 x 6 bruceton mine of that seed surveyed from the corner leg on, `legs` legs, with
+/// the controller's tighter pursuit after `tight_after` back-offs.
+SurveyResult cornerSurvey(int legs, int tight_after) {
   const app::Scenario sc = app::loadScenarioFile(
       MINELOOP_SOURCE_DIR "/scenarios/bruceton.yaml",
       {"mine.rows=6", "mine.cols=6", "robot.octomap_resolution=0"}, 5648833738443918379ull);
@@ -24,11 +25,24 @@ SurveyResult cornerSurvey(int legs) {
   SurveySettings s = app::surveySettings(sc);
   s.first_leg = static_cast<int>(kCornerLeg);
   s.max_legs = legs;
+  s.controller.tight_after = tight_after;
   return runSurvey(mine, s, sc.seed);
 }
 
+TEST(Undrivable, TheCornerBesideTheCribIsDrivenWithTheTighterPursuit) {
+  const int tight_after = ControllerSettings{}.tight_after;
+  const SurveyResult r = cornerSurvey(1, tight_after);
+  ASSERT_EQ(r.route.legs[kCornerLeg].corridor, 1);
+  ASSERT_EQ(r.route.legs[kCornerLeg].to_junction, 5);
+  EXPECT_TRUE(r.undrivable_legs.empty());
+  ASSERT_EQ(r.observations.size(), 1u);
+  EXPECT_EQ(r.observations[0].truth.junction, 5);
+  // The first tries cut the corner into the pile; the tighter pursuit came after them.
+  EXPECT_GE(r.recoveries, tight_after);
+}
+
 TEST(Undrivable, ALegTheVehicleCannotDriveIsRecordedBackedOutOfAndGoneRound) {
-  const SurveyResult r = cornerSurvey(2);
+  const SurveyResult r = cornerSurvey(2, 1000);  // the pursuit that kept cutting the corner
   ASSERT_EQ(r.undrivable_legs.size(), 1u);
   const UndrivableLeg& u = r.undrivable_legs[0];
   EXPECT_EQ(u.leg, static_cast<int>(kCornerLeg));
