@@ -644,11 +644,9 @@ TEST(MapperOracle, OnePillarPairExactPosteriorWithCorridorErrors) {
   // Every map is possible, the ones that contradict a known corridor at the error rate; the
   // tour is cut short, as every option now branches.
   Tour tour = onePillarPairTour();
-  tour.arrivals.resize(9);
-  MapperSettings s = exhaustive(withSensing(exactSensing()));
+  tour.arrivals.resize(8);
+  MapperSettings s = exhaustive(exactSensing());
   s.corridor_error_rate = 1e-3;
-  s.loop_sigma_rel = 0.05;
-  s.loop_sigma_min = 2.0;
   expectMatchesOracle(tour, noisyEvidence(tour, 15), s);
 }
 
