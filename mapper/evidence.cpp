@@ -29,6 +29,10 @@ PairEvidence evidenceFromScores(const matcher::PairScores& pairs,
   PairEvidence e;
   e.setMaxLogLr(max_log_lr);
   for (const matcher::PairScore& p : pairs) {
+    // A pair the matcher's degree gate stopped (detected degrees differ) carries no evidence:
+    // whether one place was seen with two degrees is the sensing model's to weigh (eq. 1),
+    // and the gate's "never" would count a detection error as proof of two places.
+    if (p.stage < calibration.first_compared) continue;
     const auto d = degree_of.find(p.i);
     const double lr =
         matcher::logLikelihoodRatio(calibration, p, d == degree_of.end() ? 0 : d->second);

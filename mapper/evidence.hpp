@@ -33,7 +33,9 @@ class PairEvidence {
 };
 
 /// The evidence of every scored pair through the calibration; `degree_of` gives the detected
-/// degree of an observation id (the calibration may be per degree).
+/// degree of an observation id (the calibration may be per degree). Pairs stopped before the
+/// calibration's first compared stage (the degree gate) carry none: the sensing model weighs
+/// a degree difference.
 PairEvidence evidenceFromScores(const matcher::PairScores& pairs,
                                 const matcher::Calibration& calibration,
                                 const std::unordered_map<int, int>& degree_of, double max_log_lr);
