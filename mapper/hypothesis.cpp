@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <optional>
 
@@ -82,17 +83,28 @@ std::vector<Branch> branches(const Hypothesis& h, const std::vector<Arrival>& ar
   const bool left_known = left && linkAt(h, *left).to.place >= 0;
   // Eq. 1: sum over the places of P(this degree seen | the place), the normaliser of the
   // prior over (place, explanation) of a place seen again.
+  // The explanations depend on the place's degree only: one list per degree.
+  std::map<int, std::pair<std::vector<Explanation>, double>> by_degree;  // n -> (list, sum P)
   double seen = 0.0;
   int options = 0;
-  std::vector<std::vector<Explanation>> ways(h.places.size());
+  std::vector<const std::vector<Explanation>*> ways(h.places.size());
   for (std::size_t p = 0; p < h.places.size(); ++p) {
-    ways[p] = explanations(h.places[p].degree(), a.degree, settings.sensing);
-    for (const Explanation& e : ways[p]) seen += std::exp(e.log_probability);
-    options += static_cast<int>(ways[p].size());
+    const int n = h.places[p].degree();
+    auto it = by_degree.find(n);
+    if (it == by_degree.end()) {
+      std::vector<Explanation> list = explanations(n, a.degree, settings.sensing);
+      double sum = 0.0;
+      for (const Explanation& e : list) sum += std::exp(e.log_probability);
+      it = by_degree.emplace(n, std::make_pair(std::move(list), sum)).first;
+    }
+    ways[p] = &it->second.first;
+    seen += it->second.second;
+    options += static_cast<int>(ways[p]->size());
   }
   if (candidates) *candidates = options;
 
   std::vector<Branch> out;
+  std::vector<int> ids;  // reused: the arrival's corridors as the place's under one explanation
   const int fresh = static_cast<int>(h.places.size());
   const double log_corridor_error =
       settings.corridor_error_rate > 0.0 ? std::log(settings.corridor_error_rate) : 0.0;
@@ -108,10 +120,10 @@ std::vector<Branch> branches(const Hypothesis& h, const std::vector<Arrival>& ar
   const double log_merge = std::log1p(-settings.new_place_prior) - std::log(seen);
   for (int p = 0; p < fresh; ++p) {
     const Place& place = h.places[p];
-    if (ways[p].empty()) continue;
+    if (ways[p]->empty()) continue;
     const double log_matcher = matcherTerm(place, arrivals, a, evidence, settings.max_log_lr);
-    for (const Explanation& e : ways[p]) {
-      const std::vector<int> ids = corridorIds(e, place.order, a.degree, place.degree());
+    for (const Explanation& e : *ways[p]) {
+      corridorIds(e, place.order, a.degree, place.degree(), ids);
       // Eq. 2: the corridor left by leads elsewhere, or the one arrived by does.
       bool contradiction = false;
       if (left && a.entry >= 0) {

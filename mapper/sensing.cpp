@@ -60,18 +60,26 @@ std::vector<Explanation> explanations(int n, int d, const SensingModel& m) {
   return out;
 }
 
-std::vector<int> corridorIds(const Explanation& e, const std::vector<int>& order, int d,
-                             int fresh) {
-  std::vector<int> ids(d, -1);
+void corridorIds(const Explanation& e, const std::vector<int>& order, int d, int fresh,
+                 std::vector<int>& ids) {
+  ids.assign(d, -1);
+  const int n = static_cast<int>(order.size());
   if (e.added >= 0) {
-    const int n = static_cast<int>(order.size());
     ids[e.added] = fresh;
     for (int i = 0; i < n; ++i) ids[(e.added + 1 + i) % d] = order[(i + e.rotation) % n];
-    return ids;
+    return;
   }
-  std::vector<int> seen = order;
-  if (e.hidden >= 0) seen.erase(seen.begin() + e.hidden);
-  for (int k = 0; k < d; ++k) ids[k] = seen[(k + e.rotation) % d];
+  // The order without position `hidden` (when one is), read from position `rotation`.
+  for (int k = 0; k < d; ++k) {
+    const int q = (k + e.rotation) % d;
+    ids[k] = order[e.hidden >= 0 && q >= e.hidden ? q + 1 : q];
+  }
+}
+
+std::vector<int> corridorIds(const Explanation& e, const std::vector<int>& order, int d,
+                             int fresh) {
+  std::vector<int> ids;
+  corridorIds(e, order, d, fresh, ids);
   return ids;
 }
 

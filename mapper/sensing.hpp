@@ -50,6 +50,9 @@ std::vector<Explanation> explanations(int n, int d, const SensingModel& m);
 /// the place gets).
 std::vector<int> corridorIds(const Explanation& e, const std::vector<int>& order, int d,
                              int fresh);
+/// The same into `ids` (resized to d), so that a caller can reuse its storage.
+void corridorIds(const Explanation& e, const std::vector<int>& order, int d, int fresh,
+                 std::vector<int>& ids);
 
 /// The place's order after `e` (a new corridor inserted as the explanation says).
 std::vector<int> orderAfter(const Explanation& e, const std::vector<int>& order, int fresh);
