@@ -35,6 +35,11 @@ struct Leg {
   double departure = std::numeric_limits<double>::quiet_NaN();  ///< [rad] direction of that way out
 };
 
+/// A way out is the robot's for good once it is this many circle radii from the node: a
+/// manoeuvre at the junction goes less far, and a corridor that loops back to its own
+/// junction re-enters the circle at the end of the drive, not at its start.
+constexpr double kGoneFactor = 3.0;
+
 /// `k` is the odometry cursor, left at the first sample after `to`.
 Leg driveBetween(const SensedStop& from, const SensedStop& to,
                  const std::vector<OdometrySample>& odometry, std::size_t& k, double radius) {
@@ -42,14 +47,19 @@ Leg driveBetween(const SensedStop& from, const SensedStop& to,
   while (k < odometry.size() && odometry[k].t < from.time) ++k;
   Leg leg;
   double since_exit = 0.0;
+  bool gone = false;
   Eigen::Vector2d last = from.odom_local.head<2>();
   const auto step = [&](const Eigen::Vector2d& xy) {
     const double d = (xy - last).norm();
     leg.path += d;
     last = xy;
-    // The last crossing of the circle outwards: a robot that backs and turns at the junction
-    // (a three-point turn, a recovery) may leave the circle more than once.
-    if ((xy - node).norm() < radius) {
+    const double from_node = (xy - node).norm();
+    gone = gone || (!std::isnan(leg.departure) && from_node > kGoneFactor * radius);
+    // The last crossing of the circle outwards before the robot is gone: a robot that backs
+    // and turns at the junction (a three-point turn, a recovery) may leave it more than once.
+    if (gone) {
+      since_exit += d;
+    } else if (from_node < radius) {
       leg.departure = std::numeric_limits<double>::quiet_NaN();
       since_exit = 0.0;
     } else if (std::isnan(leg.departure)) {

@@ -46,6 +46,16 @@ double odometryTerm(const Link& known, const Arrival& a, const MapperSettings& s
 /// the root mean square of the wrapped differences over the corridors the place had (a wrong
 /// rotation is off at every corridor; a circular mean would let opposite differences cancel),
 /// with an error that grows with the odometry path since the place was last seen.
+double headingSigma(const Place& p, const Arrival& a, const MapperSettings& s) {
+  return s.heading_sigma + s.heading_drift * (a.odometer - p.odometer) / 100.0;
+}
+
+/// The largest value eq. 5 can take at place p: every heading as the place's.
+double headingBound(const Place& p, const Arrival& a, const MapperSettings& s) {
+  if (s.heading_sigma <= 0.0 || a.degree == 0) return 0.0;
+  return std::max(0.0, logNormal(0.0, headingSigma(p, a, s)) + std::log(kTwoPi));
+}
+
 double headingTerm(const Place& p, const Arrival& a, const std::vector<int>& ids,
                    const MapperSettings& s) {
   if (s.heading_sigma <= 0.0 || a.degree == 0) return 0.0;
@@ -59,8 +69,7 @@ double headingTerm(const Place& p, const Arrival& a, const std::vector<int>& ids
   }
   if (n == 0) return 0.0;
   const double rms = std::sqrt(sum2 / n);
-  const double sigma = s.heading_sigma + s.heading_drift * (a.odometer - p.odometer) / 100.0;
-  return logNormal(rms, sigma) + std::log(kTwoPi);
+  return logNormal(rms, headingSigma(p, a, s)) + std::log(kTwoPi);
 }
 
 /// Eq. 4: the mean over the place's observations of the clamped log LR (they are not
@@ -77,7 +86,8 @@ double matcherTerm(const Place& p, const std::vector<Arrival>& arrivals, const A
 
 std::vector<Branch> branches(const Hypothesis& h, const std::vector<Arrival>& arrivals,
                              std::size_t t, const PairEvidence& evidence,
-                             const MapperSettings& settings, int* candidates) {
+                             const MapperSettings& settings, BranchCounts* counts,
+                             double log_floor) {
   const Arrival& a = arrivals[t];
   const std::optional<CorridorEnd> left = departureEnd(h, arrivals, t);
   const bool left_known = left && linkAt(h, *left).to.place >= 0;
@@ -101,7 +111,9 @@ std::vector<Branch> branches(const Hypothesis& h, const std::vector<Arrival>& ar
     seen += it->second.second;
     options += static_cast<int>(ways[p]->size());
   }
-  if (candidates) *candidates = options;
+  BranchCounts local;
+  BranchCounts& count = counts ? *counts : local;
+  count = {options, 0};
 
   std::vector<Branch> out;
   std::vector<int> ids;  // reused: the arrival's corridors as the place's under one explanation
@@ -118,10 +130,17 @@ std::vector<Branch> branches(const Hypothesis& h, const std::vector<Arrival>& ar
   }
   if (options == 0) return out;
   const double log_merge = std::log1p(-settings.new_place_prior) - std::log(seen);
+  // Eq. 3 depends on the corridor left by only: the same for every place and explanation.
+  const double log_odometry = left_known ? odometryTerm(linkAt(h, *left), a, settings) : 0.0;
+  // A margin for the bound's terms summed in another order.
+  const double floor = log_floor - 1e-9 * (1.0 + std::abs(log_floor));
   for (int p = 0; p < fresh; ++p) {
     const Place& place = h.places[p];
     if (ways[p]->empty()) continue;
     const double log_matcher = matcherTerm(place, arrivals, a, evidence, settings.max_log_lr);
+    const double log_geometry = logLoopRatio(place.position, place.odometer, a, settings);
+    const double log_place =
+        log_merge + log_matcher + log_geometry + headingBound(place, a, settings);
     for (const Explanation& e : *ways[p]) {
       corridorIds(e, place.order, a.degree, place.degree(), ids);
       // Eq. 2: the corridor left by leads elsewhere, or the one arrived by does.
@@ -129,22 +148,27 @@ std::vector<Branch> branches(const Hypothesis& h, const std::vector<Arrival>& ar
       if (left && a.entry >= 0) {
         const CorridorEnd entry{p, ids[a.entry]};
         const bool entry_new = entry.corridor >= place.degree();
-        contradiction = left_known ? !(linkAt(h, *left).to == entry)
-                                   : !entry_new && (linkAt(h, entry).to.place >= 0 || entry == *left);
+        contradiction = left_known
+                            ? !(linkAt(h, *left).to == entry)
+                            : !entry_new && (linkAt(h, entry).to.place >= 0 || entry == *left);
       }
       if (contradiction && settings.corridor_error_rate <= 0.0) continue;
+      const double log_link = contradiction ? log_corridor_error : log_odometry;
+      if (log_place + e.log_probability + log_link < floor) {
+        ++count.below_floor;
+        continue;
+      }
       Branch b;
       b.place = p;
       b.code = e.code();
       b.corridor_error = contradiction;
       b.log_corridor = contradiction ? log_corridor_error : 0.0;
-      if (left_known && !contradiction)
-        b.log_odometry = odometryTerm(linkAt(h, *left), a, settings);
+      b.log_odometry = contradiction ? 0.0 : log_odometry;
       b.log_prior = log_merge;
       b.log_sensing = e.log_probability;
       b.log_matcher = log_matcher;
       b.log_heading = headingTerm(place, a, ids, settings);
-      b.log_geometry = logLoopRatio(place.position, place.odometer, a, settings);
+      b.log_geometry = log_geometry;
       out.push_back(b);
     }
   }

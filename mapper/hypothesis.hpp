@@ -7,6 +7,7 @@
 /// corridors onto the place's, keeping their cyclic order, with an exit hidden or a corridor
 /// new to the place at most as the sensing model allows.
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "mapper/arrival.hpp"
@@ -68,13 +69,23 @@ struct Branch {
 class PairEvidence;
 struct MapperSettings;
 
+/// What `branches` counted: the (place, explanation) options before any check, and those
+/// left out because their factor was surely below the floor.
+struct BranchCounts {
+  int options = 0;
+  int below_floor = 0;
+};
+
 /// Every branch of `h` at arrival t that contradicts nothing known: an explanation of what
 /// was seen with a non-zero probability, the corridor left by and the corridor arrived by
-/// either both unknown ends or already each other's. `candidates` receives the number of
-/// (place, explanation) options before any check.
+/// either both unknown ends or already each other's (or kept at the corridor error rate).
+/// A branch whose factor is bounded above by less than `log_floor` is left out: its heading
+/// term (eq. 5) taken at its maximum, every other term exact. The mapper passes the K-th best
+/// weight seen so far, so what is left out could not have been kept.
 std::vector<Branch> branches(const Hypothesis& h, const std::vector<Arrival>& arrivals,
                              std::size_t t, const PairEvidence& evidence,
-                             const MapperSettings& settings, int* candidates = nullptr);
+                             const MapperSettings& settings, BranchCounts* counts = nullptr,
+                             double log_floor = -std::numeric_limits<double>::infinity());
 
 /// `h` extended by branch `b` at arrival t (log_posterior: h's plus the branch's factor).
 Hypothesis extend(const Hypothesis& h, const std::vector<Arrival>& arrivals, std::size_t t,

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <queue>
 #include <stdexcept>
 
 namespace mineloop::mapper {
@@ -87,24 +88,34 @@ StepReport Mapper::add(const Arrival& arrival) {
   arrivals_.push_back(arrival);
   const std::size_t t = arrivals_.size() - 1;
   StepReport rep;
+  const std::size_t k_max = static_cast<std::size_t>(settings_.max_hypotheses);
   std::vector<Candidate> cands;
+  int below_floor = 0;  // branches left out as surely not among the K best
   for (int attempt = 0; attempt < 2 && cands.empty(); ++attempt) {
     if (attempt == 1) {  // nothing consistent anywhere: forget the corridor left by
       arrivals_[t].previous_exit = -1;
       rep.edge_dropped = true;
       rep.contradictions = 0;
     }
+    // The K best weights so far, the K-th on top: a branch bounded below it is not built.
+    std::priority_queue<double, std::vector<double>, std::greater<double>> best_k;
     for (std::size_t k = 0; k < hypotheses_.size(); ++k) {
-      int m = 0;
+      const double floor = best_k.size() < k_max ? -std::numeric_limits<double>::infinity()
+                                                 : best_k.top() - hypotheses_[k].log_posterior;
+      BranchCounts n;
       const std::vector<Branch> bs =
-          branches(hypotheses_[k], arrivals_, t, *evidence_, settings_, &m);
-      rep.contradictions += m + 1 - static_cast<int>(bs.size());
-      for (const Branch& b : bs)
+          branches(hypotheses_[k], arrivals_, t, *evidence_, settings_, &n, floor);
+      rep.contradictions += n.options + 1 - n.below_floor - static_cast<int>(bs.size());
+      below_floor += n.below_floor;
+      for (const Branch& b : bs) {
         cands.push_back({static_cast<int>(k), b, hypotheses_[k].log_posterior + b.logFactor()});
+        best_k.push(cands.back().log_weight);
+        if (best_k.size() > k_max) best_k.pop();
+      }
     }
   }
   rep.expanded = static_cast<int>(hypotheses_.size());
-  rep.branches = static_cast<int>(cands.size());
+  rep.branches = static_cast<int>(cands.size()) + below_floor;
   // Pruning needs only the ratios, so it runs before any child is built.
   double best = -std::numeric_limits<double>::infinity();
   for (const Candidate& c : cands) best = std::max(best, c.log_weight);
@@ -118,9 +129,9 @@ StepReport Mapper::add(const Arrival& arrival) {
   const auto better = [&](const Candidate& a, const Candidate& b) {
     return betterCandidate(a, b, hypotheses_);
   };
-  const std::size_t k_max = static_cast<std::size_t>(settings_.max_hypotheses);
+  rep.pruned_count = below_floor;
   if (cands.size() > k_max) {
-    rep.pruned_count = static_cast<int>(cands.size() - k_max);
+    rep.pruned_count += static_cast<int>(cands.size() - k_max);
     std::nth_element(cands.begin(), cands.begin() + static_cast<std::ptrdiff_t>(k_max), cands.end(),
                      better);
     cands.resize(k_max);

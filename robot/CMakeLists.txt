@@ -5,7 +5,9 @@ add_library(mineloop_robot
   route.cpp
   detour.cpp           # the shortest drive round a corridor the vehicle cannot drive
   controller.cpp
-  node_detection.cpp
+  node_detection.cpp   # the node, its radius and degree from the 2D local map
+  detection_grid.cpp   # its occupancy grid and feature transform
+  gvd_skeleton.cpp     # its GVD skeleton and meet points
   cloud.cpp            # the only file that sees PCL
   change_schedule.cpp  # which change sites are there at each pass
   lidar_pass.cpp       # spinning lidars on the move: poses, rotations in the odometry frame
@@ -23,5 +25,5 @@ set_source_files_properties(vehicle.cpp cloud.cpp PROPERTIES COMPILE_OPTIONS "-W
 # GCC 12 at -O3 reports a false -Wfree-nonheap-object inside std::vector<int> for this file
 # (inlined reallocation in the 1D distance transform); GCC 13 does not.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-  set_source_files_properties(node_detection.cpp PROPERTIES COMPILE_OPTIONS "-Wno-free-nonheap-object")
+  set_source_files_properties(detection_grid.cpp PROPERTIES COMPILE_OPTIONS "-Wno-free-nonheap-object")
 endif()

@@ -329,7 +329,7 @@ void Survey::finalize() {
   }
   // Grading, kept apart: the detected node placed with the true stop pose.
   const worldgen::Junction& J = mine_.topology.junctions.at(obs.truth.junction);
-  obs.truth.degree = J.degree;
+  obs.truth.degree = worldgen::openings(mine_.topology, J);  // a dead-end entry is one
   obs.truth.radius = J.radius;
   obs.truth.node_world = Pose2::planar(obs.truth.T_world_vehicle).matrix() * obs.node.position;
   obs.truth.position_error = (obs.truth.node_world - J.position).norm();

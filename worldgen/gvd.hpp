@@ -93,6 +93,13 @@ struct Topology {
 Topology computeTopology(const std::vector<GvdObstacle>& obstacles,
                          const GvdSettings& settings = {});
 
+/// The openings of a junction as a robot standing in it sees them: its corridors, and each
+/// dead-end stub whose GVD runs out of the junction's clearance disk (stub_length > radius).
+/// A dead-end entry is a way out the robot can drive into, and DARPA's SubT graphs count it
+/// as a branch of its junction; only a recess shorter than the junction's radius is none. The
+/// corridor graph keeps `Junction::degree` (corridors only): a stub leads to no junction.
+int openings(const Topology& topology, const Junction& junction);
+
 /// Clearance (distance to the nearest rib) at each query point [m], by brute force over the
 /// obstacle outlines with a bounding-box cull. Used for radii and tests.
 double clearanceAt(const std::vector<GvdObstacle>& obstacles, const Vec2& p);

@@ -272,6 +272,13 @@ std::vector<DeadEnd> numberDeadEnds(const std::vector<Stub>& stubs, const std::v
 }  // namespace
 }  // namespace detail
 
+int openings(const Topology& topology, const Junction& junction) {
+  int n = junction.degree;
+  for (const DeadEnd& d : topology.dead_ends)
+    n += d.junction == junction.id && d.stub_length > junction.radius;
+  return n;
+}
+
 double clearanceAt(const std::vector<GvdObstacle>& obstacles, const Vec2& p) {
   double best = std::numeric_limits<double>::infinity();
   for (const GvdObstacle& o : obstacles) {

@@ -17,19 +17,25 @@ for f in dataset/observations.json dataset/pairs_truth.csv dataset/survey.bt dat
          pairs_in_sample.csv model.json model_in_sample.json training/mine_4/dataset/observations.json; do
   check "run output $f" test -s "$work/bru1/$f"
 done
-value() { grep "\"$1\":" "$work/bru1/summary.json" | head -1 | sed 's/.*: *//; s/,$//'; }
+# A key of summary.json by its dotted path (survey.ordered_pairs).
+value() {
+  python3 -c 'import json, sys
+v = json.load(open(sys.argv[1]))
+for k in sys.argv[2].split("."): v = v.get(k, "") if isinstance(v, dict) else ""
+print(v)' "$work/bru1/summary.json" "$1"
+}
 check "46 observations" test "$(value observations)" = 46
-check "2070 ordered pairs" test "$(value ordered_pairs)" = 2070
+check "2070 ordered pairs" test "$(value survey.ordered_pairs)" = 2070
 check "108 correct pairs" test "$(value correct_pairs)" = 108
-check "960 pairs of unequal degree" test "$(value unequal_degree_pairs)" = 960
+check "960 pairs of unequal degree" test "$(value survey.unequal_degree_pairs)" = 960
 check "pairs_truth.csv rows" test "$(tail -n +2 "$work/bru1/dataset/pairs_truth.csv" | wc -l)" = 2070
 check "pairs_truth.csv matches" test "$(tail -n +2 "$work/bru1/dataset/pairs_truth.csv" | grep -c ',1,[01]$')" = 108
-check "degree accuracy >= 0.95" awk -v v="$(value degree_accuracy)" 'BEGIN { exit !(v >= 0.95) }'
-check "position error median < 0.3 m" awk -v v="$(value position_error_median_m)" 'BEGIN { exit !(v < 0.3) }'
-check "radius error median < 0.15 m" awk -v v="$(value radius_error_median_m)" 'BEGIN { exit !(v < 0.15) }'
+check "degree accuracy >= 0.95" awk -v v="$(value detection.degree_accuracy)" 'BEGIN { exit !(v >= 0.95) }'
+check "position error median < 0.3 m" awk -v v="$(value detection.position_error_median_m)" 'BEGIN { exit !(v < 0.3) }'
+check "radius error median < 0.15 m" awk -v v="$(value detection.radius_error_median_m)" 'BEGIN { exit !(v < 0.15) }'
 # The real-time factor is recorded, not asserted: it is the machine's (bench/bench_survey.cpp
 # measures it per sensor).
-check "real-time factor recorded" awk -v v="$(value real_time_factor)" 'BEGIN { exit !(v > 0) }'
+check "real-time factor recorded" awk -v v="$(value sim.real_time_factor)" 'BEGIN { exit !(v > 0) }'
 check "truth kept apart" bash -c "grep -c '\"truth\"' '$work/bru1/dataset/observations.json' | grep -qx 46"
 # Only the four visits of the varied X J7 place the node more than 0.3 m off (a crib splits
 # its GVD); props and cribs near the T junctions no longer do.

@@ -1043,6 +1043,46 @@ TEST(MapperRules, PruningDropsBelowTheRatioOfTheBest) {
   expectPrunedToBest(s, true);
 }
 
+/// The floor of `branches` (what lets the mapper skip branches that cannot be among its K
+/// best): with the floor at any branch's factor, that branch and every branch at least as
+/// good are still returned, with the same factors, and only worse ones are left out. Over
+/// every live map of an exhaustive run of the hidden-exit tour, sensing model and geometry on.
+TEST(MapperRules, TheFloorLeavesOutOnlyBranchesBelowIt) {
+  const Tour tour = hiddenExitTour();
+  MapperSettings s = exhaustive(withSensing(exactSensing()));
+  s.loop_sigma_rel = 0.05;
+  const PairEvidence evidence = toEvidence(noisyEvidence(tour, 26), s.max_log_lr);
+  Mapper mapper(s, evidence);
+  std::vector<Arrival> seen;
+  int left_out = 0;
+  for (std::size_t t = 0; t < tour.arrivals.size(); ++t) {
+    seen.push_back(tour.arrivals[t]);
+    for (const Hypothesis& h : mapper.hypotheses()) {
+      BranchCounts all_n;
+      const std::vector<Branch> all = branches(h, seen, t, evidence, s, &all_n);
+      ASSERT_EQ(all_n.below_floor, 0);
+      for (const Branch& f : all) {
+        BranchCounts n;
+        const std::vector<Branch> kept = branches(h, seen, t, evidence, s, &n, f.logFactor());
+        ASSERT_EQ(n.options, all_n.options);
+        ASSERT_EQ(kept.size() + static_cast<std::size_t>(n.below_floor), all.size());
+        left_out += n.below_floor;
+        for (const Branch& b : all) {
+          const bool in = std::any_of(kept.begin(), kept.end(), [&](const Branch& k) {
+            return k.place == b.place && k.code == b.code &&
+                   k.corridor_error == b.corridor_error && k.logFactor() == b.logFactor();
+          });
+          if (b.logFactor() >= f.logFactor()) {
+            ASSERT_TRUE(in) << "arrival " << t;
+          }
+        }
+      }
+    }
+    mapper.add(tour.arrivals[t]);
+  }
+  EXPECT_GT(left_out, 0);  // the floor did leave branches out
+}
+
 TEST(MapperRules, SameInputSameHypotheses) {
   const Tour tour = sparseExitTour();
   const LogLrs lrs = noisyEvidence(tour, 31);
@@ -1155,6 +1195,29 @@ TEST(MapperArrivals, AThreePointTurnAtTheJunctionIsNotTheWayOut) {
   EXPECT_NEAR(as[1].turn, 0.0, 1e-12);
   EXPECT_NEAR(as[1].length, 12.0, 1e-6);    // 3 + 9: the corridor
   EXPECT_NEAR(as[1].odometer, 20.0, 1e-6);  // 4 + 4 + 12: everything driven
+}
+
+TEST(MapperArrivals, ACorridorThatLoopsBackToItsJunction) {
+  // From stop 0 at the origin the robot leaves east and drives round a 20 x 10 m block, back
+  // into the junction from the north, and stops 1 m north of the node: the corridor left by is
+  // the east one, the whole loop is the corridor (the return into the circle is its end).
+  std::vector<OdometrySample> odo;
+  double t = 0.0;
+  for (int i = 1; i <= 40; ++i) odo.push_back({t += 0.5, Eigen::Vector3d(0.5 * i, 0.0, 0.0)});
+  for (int i = 1; i <= 20; ++i) odo.push_back({t += 0.5, Eigen::Vector3d(20.0, 0.5 * i, kPi / 2)});
+  for (int i = 1; i <= 40; ++i) odo.push_back({t += 0.5, Eigen::Vector3d(20.0 - 0.5 * i, 10.0, kPi)});
+  for (int i = 1; i <= 18; ++i)
+    odo.push_back({t += 0.5, Eigen::Vector3d(0.0, 10.0 - 0.5 * i, -kPi / 2)});
+  const std::vector<double> corridors = {kPi / 2, 0.0, -kPi / 2};
+  const std::vector<SensedStop> stops = {
+      stop(1, 0.0, {0.0, 0.0, 0.0}, {0.0, 0.0}, corridors, kPi / 2),
+      stop(2, t, {0.0, 1.0, -kPi / 2}, {1.0, 0.0}, corridors, -kPi / 2)};
+  const std::vector<Arrival> as = arrivalsFromOdometry(stops, odo, 3.0);
+  EXPECT_EQ(as[1].previous_exit, 1);  // east (headings -pi/2, 0, pi/2)
+  EXPECT_EQ(as[1].entry, 2);          // arrived moving south: along the north corridor
+  EXPECT_NEAR(as[1].length, 59.0, 1e-6);  // 3 + the 56 m from the way out to the stop
+  EXPECT_NEAR(as[1].turn, -kPi / 2, 1e-12);
+  EXPECT_NEAR(as[1].odometer, 59.0, 1e-6);
 }
 
 TEST(MapperArrivals, NoSampleFarEnoughLeavesTheExitUnknown) {

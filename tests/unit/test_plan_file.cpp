@@ -31,7 +31,10 @@ std::map<std::string, int> topologyOf(const PlanOutline& outline, std::uint64_t 
   s.min_passage = 1.6;
   const Mine mine = buildMine(planFromOutline(outline, s, seed));
   std::map<std::string, int> t;
-  for (const Junction& j : mine.topology.junctions) ++t["degree " + std::to_string(j.degree)];
+  for (const Junction& j : mine.topology.junctions) {
+    ++t["degree " + std::to_string(j.degree)];
+    ++t["openings " + std::to_string(openings(mine.topology, j))];
+  }
   t["bends"] = static_cast<int>(mine.topology.bends.size());
   t["dead ends"] = static_cast<int>(mine.topology.dead_ends.size());
   t["pillars"] = static_cast<int>(mine.plan.pillars.size());
@@ -100,6 +103,11 @@ TEST(PlanFile, TheTracedNioshSrCourseKeepsItsTopology) {
   EXPECT_EQ(t.at("degree 4"), 7);
   EXPECT_EQ(t.at("dead ends"), 14);
   EXPECT_EQ(t.at("bends"), 11);
+  // Six of the 3-way junctions have a dead-end entry as a fourth way out (stubs of 4.8 to
+  // 20.5 m, each longer than its junction's radius): a robot in them sees four openings, as
+  // DARPA's graph counts them. The other eight stubs leave a corridor, not a junction.
+  EXPECT_EQ(t.at("openings 3"), 22);
+  EXPECT_EQ(t.at("openings 4"), 13);
 }
 
 TEST(PlanFile, TheTracedNioshExCourseKeepsItsTopology) {
@@ -110,6 +118,7 @@ TEST(PlanFile, TheTracedNioshExCourseKeepsItsTopology) {
   EXPECT_EQ(t.at("pillars"), 9);
   EXPECT_EQ(t.at("dead ends"), 6);
   EXPECT_EQ(t.at("bends"), 15);
+  EXPECT_EQ(t.at("openings 4"), 2);  // two dead-end entries of 8.2 and 18.6 m
 }
 
 TEST(PlanFile, DxfAndGeoPackageConvertedByGdalGiveTheSameMine) {

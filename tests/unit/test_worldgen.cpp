@@ -1,6 +1,7 @@
 // Truth topology and plan generation against what a room-and-pillar grid must give.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -164,6 +165,16 @@ TEST(Topology, InteriorRoofFallTurnsTwoCrossCutsIntoTeesAndLeavesTwoDeadEnds) {
     EXPECT_LT(straight, 0.5 * (s.pillar_length - s.stress.fall_length) + s.entry_width);
     // The dead end sits on the corridor's centre line, half an entry from both ribs.
     EXPECT_NEAR(clearanceAt(gvdObstacles(mine.plan), d.position), 0.5 * s.entry_width, 0.6);
+    // A robot in the junction still sees four ways out: the stub leaves its clearance disk.
+    EXPECT_GT(d.stub_length, j.radius);
+    EXPECT_EQ(openings(mine.topology, j), 4);
+  }
+  for (const Junction& j : mine.topology.junctions) {  // the others: their corridors
+    const bool stub = std::any_of(mine.topology.dead_ends.begin(), mine.topology.dead_ends.end(),
+                                  [&](const DeadEnd& d) { return d.junction == j.id; });
+    if (!stub) {
+      EXPECT_EQ(openings(mine.topology, j), j.degree) << "junction " << j.id;
+    }
   }
   EXPECT_EQ(mine.plan.pillars.size(), 8u);  // two pillars and the rubble are one body
 }
