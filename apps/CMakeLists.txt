@@ -3,6 +3,7 @@ add_library(mineloop_app
   scenario.cpp
   sensor_list.cpp
   output.cpp
+  staging.cpp      # staging directories removed on a signal, or by the next command
   plan_json.cpp
   map_figure.cpp
   commands.cpp

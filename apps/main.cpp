@@ -27,6 +27,7 @@
 #include "apps/regress.hpp"
 #include "apps/report.hpp"
 #include "apps/scenario.hpp"
+#include "apps/staging.hpp"
 #include "apps/survey_files.hpp"
 #include "sensors/spinning_lidar.hpp"
 #include "apps/sweep.hpp"
@@ -234,12 +235,6 @@ int rankExitCode(const std::string& who, const std::function<void()>& work) {
   return 0;
 }
 
-/// Where a command stages its large files: inside its output directory (so that committing
-/// them is a rename), one per process (parts of a split run may share the directory).
-std::filesystem::path stagingDir(const std::string& out_dir) {
-  return std::filesystem::path(out_dir) / (".mineloop-staging-" + std::to_string(::getpid()));
-}
-
 /// `match --shard i/N` or under mpirun: this process's part, then the merge by the process
 /// that completes the set (rank 0 under mpirun, after every rank has written its part).
 int matchShard(const mineloop::app::MpiWorld& mpi, const std::string& dataset,
@@ -355,6 +350,7 @@ int runAll(const Common& c) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  mineloop::app::removeStagingOnSignals();  // first: before any thread starts
   CLI::App app{
       "mineloop: synthetic room-and-pillar mines with exact loop closures, for "
       "testing topological global localization"};
@@ -544,7 +540,7 @@ int main(int argc, char** argv) {
       if (mpi.size() == 1 && match_shard.empty()) {
         const mineloop::app::OutputSet files =
             mineloop::app::runMatchCommand(match_set, match_model, match_matcher, &report,
-                                           stagingDir(match_out));
+                                           mineloop::app::stagingDir(match_out));
         files.commit(match_out);
         std::cout << report << "\nwrote " << match_out << "/{pairs.csv, summary.json, table1.md}\n";
         return 0;

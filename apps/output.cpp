@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "apps/staging.hpp"
 #include "common/error.hpp"
 
 namespace mineloop::app {
@@ -38,6 +39,7 @@ struct OutputSet::Spool {
     // The spool, then the directories made for it that are still empty (no commit).
     std::error_code ec;
     std::filesystem::remove_all(dir, ec);
+    untrackStaging(dir);
     if (created.empty() || created == dir) return;
     for (std::filesystem::path p = dir.parent_path(); std::filesystem::remove(p, ec);
          p = p.parent_path())
@@ -64,6 +66,7 @@ OutputSet::OutputSet(const std::filesystem::path& spool, std::size_t spill_bytes
   for (std::filesystem::path p = dir; !p.empty() && !std::filesystem::exists(p);
        p = p.parent_path())
     spool_->created = p;
+  trackStaging(dir);  // before it exists: a signal now still removes it
   createDirectories(dir);
   spool_->dir = dir;
   spool_->spill_bytes = spill_bytes;
