@@ -4,8 +4,11 @@
 #include <unistd.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -32,23 +35,36 @@ nlohmann::json readJson(const std::filesystem::path& path) {
   return parseJson(readFile(path), path.string());
 }
 
-/// Splits a CSV text into rows of fields; the header row must be `header`.
-std::vector<std::vector<std::string>> csvRows(const std::string& text, const std::string& header,
-                                              const std::string& where) {
-  std::istringstream in(text);
+/// Calls `row` with the fields of each row of a CSV file, read line by line (a big run's
+/// pairs.csv is gigabytes); the header row must be `header`.
+template <class Row>
+void forEachCsvRow(const std::filesystem::path& path, const std::string& header,
+                   const std::string& where, Row&& row) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("cannot read " + path.string());
   std::string line;
   if (!std::getline(in, line) || line != header)
     throw InputError(where + ": header is not \"" + header + "\"");
   const std::size_t columns = std::count(header.begin(), header.end(), ',') + 1;
-  std::vector<std::vector<std::string>> rows;
+  std::size_t rows = 0;
   while (std::getline(in, line)) {
     if (line.empty()) continue;
     std::vector<std::string> f = results::splitCsv(line);
     if (f.size() != columns)
-      throw InputError(where + ": line " + std::to_string(rows.size() + 2) + " has " +
+      throw InputError(where + ": line " + std::to_string(rows + 2) + " has " +
                        std::to_string(f.size()) + " fields, not " + std::to_string(columns));
-    rows.push_back(std::move(f));
+    ++rows;
+    row(f);
   }
+  if (in.bad()) throw InputError("cannot read " + path.string());
+}
+
+/// Every row of a small CSV file.
+std::vector<std::vector<std::string>> csvRows(const std::filesystem::path& path,
+                                              const std::string& header, const std::string& where) {
+  std::vector<std::vector<std::string>> rows;
+  forEachCsvRow(path, header, where,
+                [&](std::vector<std::string>& f) { rows.push_back(std::move(f)); });
   return rows;
 }
 
@@ -60,9 +76,18 @@ double number(const std::string& s, const std::string& where) {
   return v;
 }
 
+/// What the report needs of a pairs.csv, held compactly (a big run's file has millions of
+/// rows): every pair's source and ranking score, and in full only the pairs that reached the
+/// classifier, the only ones an overlay can pick.
 struct PairsFile {
-  std::vector<PairResult> pairs;
-  std::vector<bool> truth;
+  struct Scored {
+    int i = 0;           ///< source observation
+    double score = 0.0;  ///< results::rankingScore
+  };
+  std::vector<Scored> scored;
+  std::vector<bool> truth;          ///< per row
+  std::vector<PairResult> reached;  ///< the rows that reached the classifier, in order
+  std::vector<bool> reached_truth;
 };
 
 /// pairs.csv as `mineloop match` writes it (labelled).
@@ -71,17 +96,15 @@ PairsFile readPairs(const std::filesystem::path& path) {
       matcher::PaperMatcher(matcher::ParamValues(matcher::paperParams())).features());
   const std::string where = path.string();
   PairsFile f;
-  for (const auto& r : csvRows(readFile(path), header, where)) {
+  forEachCsvRow(path, header, where, [&](const std::vector<std::string>& r) {
     const std::string at = where + ": pair " + r[0] + "," + r[1];
     PairResult p;
     p.i = static_cast<int>(number(r[0], at));
     p.j = static_cast<int>(number(r[1], at));
     if (r[2] != "0" && r[2] != "1") throw InputError(at + ": truth is not 0 or 1");
-    f.truth.push_back(r[2] == "1");
     bool known = false;
-    for (const Stage s :
-         {Stage::kDegree, Stage::kRadius, Stage::kRetrieval, Stage::kMse2d, Stage::kClassifier,
-          Stage::kAccepted})
+    for (const Stage s : {Stage::kDegree, Stage::kRadius, Stage::kRetrieval, Stage::kMse2d,
+                          Stage::kClassifier, Stage::kAccepted})
       if (r[3] == matcher::toString(s)) p.stage = s, known = true;
     if (!known) throw InputError(at + ": unknown stage \"" + r[3] + "\"");
     for (int e = 0; e < matcher::kErrorElements; ++e) p.errors(e) = number(r[4 + e], at);
@@ -91,8 +114,13 @@ PairsFile readPairs(const std::filesystem::path& path) {
     double v[6];
     for (int k = 0; k < 6; ++k) v[k] = number(r[13 + k], at);
     p.T_target_source = poseFromXyzRpy(v[0], v[1], v[2], v[3], v[4], v[5]);
-    f.pairs.push_back(p);
-  }
+    f.scored.push_back({p.i, results::rankingScore(p)});
+    f.truth.push_back(r[2] == "1");
+    if (p.stage == Stage::kClassifier || p.stage == Stage::kAccepted) {
+      f.reached.push_back(p);
+      f.reached_truth.push_back(f.truth.back());
+    }
+  });
   return f;
 }
 
@@ -123,7 +151,7 @@ std::string funnelCsv(const nlohmann::json& summary) {
 /// The true and odometry tracks in the mine frame; odometry anchored at the true start pose.
 std::string trackCsv(const std::filesystem::path& path, Eigen::Isometry2d* T_world_odom) {
   const std::string header = "t,x,y,z,roll,pitch,yaw,odom_x,odom_y,odom_yaw";
-  const auto rows = csvRows(readFile(path), header, path.string());
+  const auto rows = csvRows(path, header, path.string());
   if (rows.empty()) throw InputError(path.string() + ": no samples");
   std::ostringstream csv;
   csv << "t,true_x,true_y,odom_x,odom_y\n";
@@ -173,9 +201,9 @@ void addCurves(const std::vector<std::pair<std::string, PairsFile>>& protocols,
   nlohmann::json areas = nlohmann::json::object();
   for (const auto& [protocol, f] : protocols) {
     std::map<std::string, std::pair<std::vector<double>, std::vector<bool>>> groups;
-    for (std::size_t k = 0; k < f.pairs.size(); ++k) {
-      const int i = f.pairs[k].i;
-      const double score = results::rankingScore(f.pairs[k]);
+    for (std::size_t k = 0; k < f.scored.size(); ++k) {
+      const int i = f.scored[k].i;
+      const double score = f.scored[k].score;
       for (const std::string& g :
            {std::string("all"),
             std::to_string(i >= 0 && i < static_cast<int>(true_degree.size()) ? true_degree[i]
@@ -205,14 +233,14 @@ void addCurves(const std::vector<std::pair<std::string, PairsFile>>& protocols,
 /// target's node frame by the pair's final transform.
 void addOverlays(const std::string& protocol, const PairsFile& f, const Dataset& dataset,
                  OutputSet& files) {
-  const results::PairPicks picks = results::pickPairs(f.pairs, f.truth);
+  const results::PairPicks picks = results::pickPairs(f.reached, f.reached_truth);
   nlohmann::json list = nlohmann::json::array();
   constexpr std::size_t kMaxPoints = 20000;
   for (const auto& [role, k] : {std::pair{"correct_match", picks.correct_match},
                                 std::pair{"hardest_false_positive", picks.hardest_false_positive},
                                 std::pair{"near_miss", picks.near_miss}}) {
     if (k < 0) continue;
-    const PairResult& p = f.pairs[k];
+    const PairResult& p = f.reached[k];
     if (p.i < 0 || p.j < 0 || p.i >= static_cast<int>(dataset.nodes.size()) ||
         p.j >= static_cast<int>(dataset.nodes.size()))
       throw InputError("pairs.csv: pair " + std::to_string(p.i) + "," + std::to_string(p.j) +
@@ -248,7 +276,7 @@ void addOverlays(const std::string& protocol, const PairsFile& f, const Dataset&
                     {"protocol", protocol},
                     {"i", p.i},
                     {"j", p.j},
-                    {"truth", f.truth[k] ? 1 : 0},
+                    {"truth", f.reached_truth[k] ? 1 : 0},
                     {"stage", matcher::toString(p.stage)},
                     {"probability", p.probability},
                     {"errors", errors},
@@ -273,13 +301,13 @@ std::vector<GradedMatcher> gradedMatchers(const std::filesystem::path& dir,
   for (const std::string& name : names) {
     if (!summary["matchers"].contains(name)) continue;
     for (const auto& [protocol, entry] : summary["matchers"][name].items()) {
-      const std::string where = (dir / "summary.json").string() + ": matchers." + name + "." +
-                                protocol;
+      const std::string where =
+          (dir / "summary.json").string() + ": matchers." + name + "." + protocol;
       const std::filesystem::path file = dir / jsonString(entry, "scores_file", where);
       const results::ScoresFile f =
           results::parseScoresCsv(readFile(file), file.string(), truth.ids);
-      out.push_back({name, protocol, results::gradePairs(f.pairs, {"accepted"}, truth),
-                     f.has_accepted});
+      out.push_back(
+          {name, protocol, results::gradePairs(f.pairs, {"accepted"}, truth), f.has_accepted});
     }
   }
   return out;
@@ -314,11 +342,12 @@ OutputSet matcherReport(const std::vector<GradedMatcher>& graded) {
             << fixed(g.transform->rotation_p95_deg, 3) << '\n';
     else
       table << "0,,,,\n";
-    for (const auto& [name, curve] : {std::pair{"roc", &g.curves.roc}, std::pair{"pr", &g.curves.pr}})
+    for (const auto& [name, curve] :
+         {std::pair{"roc", &g.curves.roc}, std::pair{"pr", &g.curves.pr}})
       for (const results::CurvePoint& q : *curve)
         curves << m.matcher << ',' << m.protocol << ',' << name << ','
-               << (std::isfinite(q.threshold) ? fixed(q.threshold, 6) : std::string("-inf"))
-               << ',' << fixed(q.x, 6) << ',' << fixed(q.y, 6) << '\n';
+               << (std::isfinite(q.threshold) ? fixed(q.threshold, 6) : std::string("-inf")) << ','
+               << fixed(q.x, 6) << ',' << fixed(q.y, 6) << '\n';
   }
   OutputSet files;
   files.add("report/matchers.csv", table.str());
@@ -350,8 +379,8 @@ OutputSet reportData(const std::filesystem::path& dir) {
           protocol, readPairs(dir / jsonString(summary[protocol], "pairs_file",
                                                (dir / "summary.json").string() + ": " + protocol)));
   for (const auto& [name, f] : protocols)
-    if (f.pairs.size() != dataset.nodes.size() * (dataset.nodes.size() - 1))
-      throw InputError(name + " pairs: " + std::to_string(f.pairs.size()) + " rows for " +
+    if (f.scored.size() != dataset.nodes.size() * (dataset.nodes.size() - 1))
+      throw InputError(name + " pairs: " + std::to_string(f.scored.size()) + " rows for " +
                        std::to_string(dataset.nodes.size()) + " observations");
   if (paper) {
     addCurves(protocols, dataset.truth.degree, files);
