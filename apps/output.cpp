@@ -66,9 +66,9 @@ OutputSet::OutputSet(const std::filesystem::path& spool, std::size_t spill_bytes
   for (std::filesystem::path p = dir; !p.empty() && !std::filesystem::exists(p);
        p = p.parent_path())
     spool_->created = p;
+  spool_->dir = dir;
   trackStaging(dir);  // before it exists: a signal now still removes it
   createDirectories(dir);
-  spool_->dir = dir;
   spool_->spill_bytes = spill_bytes;
 }
 
