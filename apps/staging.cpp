@@ -102,7 +102,12 @@ void removeStagingOnSignals() {
   struct sigaction action = {};
   action.sa_handler = onSignal;
   sigemptyset(&action.sa_mask);
-  for (const int sig : {SIGINT, SIGTERM, SIGHUP}) ::sigaction(sig, &action, nullptr);
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP}) {
+    struct sigaction now = {};
+    // A signal the process was started ignoring (nohup, a background job's SIGINT) stays so.
+    if (::sigaction(sig, nullptr, &now) == 0 && now.sa_handler == SIG_IGN) continue;
+    ::sigaction(sig, &action, nullptr);
+  }
 }
 
 void trackStaging(const std::filesystem::path& dir) {

@@ -17,7 +17,8 @@ int removeStaleStaging(const std::filesystem::path& out_dir);
 
 /// Called once at the start of main: SIGINT, SIGTERM and SIGHUP are handed (through a pipe,
 /// the only thing the handler does) to a thread that removes the live staging directories,
-/// says so on stderr and exits with 128 + the signal.
+/// says so on stderr and exits with 128 + the signal. A signal the process was started
+/// ignoring (nohup, SIGINT of a background job) stays ignored.
 void removeStagingOnSignals();
 
 /// The registry of live staging directories (OutputSet's spool adds and removes its own).

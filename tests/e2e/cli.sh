@@ -130,10 +130,13 @@ check "sensor list bad mount" expect_exit 2 "$work/bad-dt3" scan "$default" --po
 # A run stopped by a signal leaves no staging directory behind; one killed outright (SIGKILL,
 # the out-of-memory killer) leaves one, which the next command in that directory removes.
 staged() { ls -d "$1"/.mineloop-staging-* >/dev/null 2>&1; }
-stop_run() {  # stop_run SIGNAL DIR: a run of tiny, stopped once it stages
+stop_run() {  # stop_run SIGNAL DIR: a run of tiny, stopped once its own staging directory is there
   "$bin" run "$src/scenarios/regression/tiny.yaml" -o "$2" >/dev/null 2>&1 &
   local pid=$! n=0
-  while ! staged "$2" && [ $n -lt 300 ]; do sleep 0.1; n=$((n + 1)); done
+  while ! ls -d "$2"/.mineloop-staging-*-"$pid" >/dev/null 2>&1 && [ $n -lt 600 ]; do
+    sleep 0.1
+    n=$((n + 1))
+  done
   kill -"$1" "$pid"
   wait "$pid" 2>/dev/null
   return 0
@@ -142,6 +145,6 @@ stopped_clean() { stop_run "$1" "$2" && ! staged "$2"; }
 stopped_staged() { stop_run "$1" "$2" && staged "$2"; }
 check "SIGTERM: no staging left" stopped_clean TERM "$work/sig1"
 check "SIGKILL: the staging stays" stopped_staged KILL "$work/sig2"
-check "the next command removes it" stopped_clean INT "$work/sig2"
+check "the next command removes it" stopped_clean TERM "$work/sig2"
 
 finish
