@@ -46,6 +46,15 @@ long pidOf(const std::string& name, const std::string& host) {
   return std::stol(digits);
 }
 
+int signal_pipe[2] = {-1, -1};
+
+/// Async-signal-safe: only hands the signal to the watcher thread.
+void onSignal(int sig) {
+  const int saved = errno;
+  [[maybe_unused]] const ssize_t n = ::write(signal_pipe[1], &sig, sizeof(sig));
+  errno = saved;
+}
+
 }  // namespace
 
 std::filesystem::path stagingDir(const std::filesystem::path& out_dir) {
@@ -68,19 +77,6 @@ int removeStaleStaging(const std::filesystem::path& out_dir) {
   }
   return removed;
 }
-
-namespace {
-
-int signal_pipe[2] = {-1, -1};
-
-/// Async-signal-safe: only hands the signal to the watcher thread.
-void onSignal(int sig) {
-  const int saved = errno;
-  [[maybe_unused]] const ssize_t n = ::write(signal_pipe[1], &sig, sizeof(sig));
-  errno = saved;
-}
-
-}  // namespace
 
 void removeStagingOnSignals() {
   if (signal_pipe[0] >= 0 || ::pipe2(signal_pipe, O_CLOEXEC) != 0) return;

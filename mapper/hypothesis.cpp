@@ -42,10 +42,7 @@ double odometryTerm(const Link& known, const Arrival& a, const MapperSettings& s
          logNormal(wrapAngle(a.turn - known.turn), s.turn_sigma) + std::log(kTwoPi);
 }
 
-/// Eq. 5: the arrival's corridor headings against the place's corridors they are put onto:
-/// the root mean square of the wrapped differences over the corridors the place had (a wrong
-/// rotation is off at every corridor; a circular mean would let opposite differences cancel),
-/// with an error that grows with the odometry path since the place was last seen.
+/// The error of eq. 5 [rad]: it grows with the odometry path since the place was last seen.
 double headingSigma(const Place& p, const Arrival& a, const MapperSettings& s) {
   return s.heading_sigma + s.heading_drift * (a.odometer - p.odometer) / 100.0;
 }
@@ -56,6 +53,10 @@ double headingBound(const Place& p, const Arrival& a, const MapperSettings& s) {
   return std::max(0.0, logNormal(0.0, headingSigma(p, a, s)) + std::log(kTwoPi));
 }
 
+/// Eq. 5: the arrival's corridor headings against the place's corridors they are put onto:
+/// the root mean square of the wrapped differences over the corridors the place had (a wrong
+/// rotation is off at every corridor; a circular mean would let opposite differences cancel),
+/// with an error that grows with the odometry path since the place was last seen.
 double headingTerm(const Place& p, const Arrival& a, const std::vector<int>& ids,
                    const MapperSettings& s) {
   if (s.heading_sigma <= 0.0 || a.degree == 0) return 0.0;
